@@ -1,0 +1,45 @@
+//! `brdfkit list`: models, their parameters and ranges, and the presets.
+
+use crate::common;
+use anyhow::Result;
+use brdfkit::catalog::MODELS;
+use brdfkit::fresnel::{IOR_PRESETS, SEED_CONDUCTORS, metals_rgb::METALS};
+use std::io::Write;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Also print an example description of each model
+    #[arg(long)]
+    examples: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let mut out = common::stdout();
+    writeln!(out, "Models (the \"type\" of a material description):")?;
+    for m in MODELS {
+        writeln!(out, "  {:<22} {}", m.name, m.summary)?;
+        for (p, d) in m.params {
+            writeln!(out, "      {p:<18} {d}")?;
+        }
+        if a.examples {
+            writeln!(out, "      example: {}", m.example)?;
+        }
+    }
+    writeln!(out, "\nDielectric presets (\"eta\": NAME):")?;
+    for p in IOR_PRESETS {
+        writeln!(out, "  {:<22} {:<8} {}", p.name, p.eta, p.description)?;
+    }
+    writeln!(out, "\nConductor presets ({{\"type\":\"conductor\",\"material\":NAME}}), RGB from measured spectra:")?;
+    for m in METALS {
+        writeln!(
+            out,
+            "  {:<4} {:<12} eta ({:.3}, {:.3}, {:.3})  k ({:.3}, {:.3}, {:.3})",
+            m.symbol, m.name, m.eta[0], m.eta[1], m.eta[2], m.k[0], m.k[1], m.k[2]
+        )?;
+    }
+    writeln!(out, "\nSingle-wavelength conductor presets:")?;
+    for p in SEED_CONDUCTORS {
+        writeln!(out, "  {:<17} {}", p.name, p.description)?;
+    }
+    common::flush(out)
+}

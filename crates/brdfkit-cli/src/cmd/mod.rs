@@ -1,0 +1,6 @@
+pub mod albedo;
+pub mod bench;
+pub mod check;
+pub mod eval;
+pub mod list;
+pub mod sample;

@@ -1,0 +1,21 @@
+//! brdfkit: reflection models — evaluate, sample and validate analytic BRDFs and BSDFs.
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` deliberately treats NaN as failing.
+
+pub mod fresnel;
+pub mod geometry;
+pub mod math;
+pub mod spectrum;
+
+pub use geometry::{Frame, Vec2, Vec3};
+pub use spectrum::Rgb;
+pub mod batch;
+pub mod bsdf;
+pub mod bxdf;
+pub mod microfacet;
+pub mod sampling;
+
+pub use bsdf::Bsdf;
+pub use bxdf::{BsdfSample, BxDF, Bxdf, BxdfFlags, TransportMode};
+pub mod catalog;
+pub mod material;
+pub mod validation;
