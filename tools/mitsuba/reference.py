@@ -440,6 +440,12 @@ def build_case(rng, name, material, plugin, alphas):
     kept_zeros = zeros[:max_zeros]
     all_samples = samples + kept_zeros
     g1 = "walter-rational" if material.get("distribution", {}).get("type") == "beckmann" else None
+    # A second, float64 evaluation of the same formulas (numpy, independent of both Mitsuba
+    # and brdfkit), to tell float32 rounding in the reference from real disagreements.
+    fm, pm = model_eval(material, np.array([x["wo"] for x in all_samples]), np.array([x["wi"] for x in all_samples]))
+    for x, fv, pv in zip(all_samples, fm, pm):
+        x["f_f64"] = [float(v) for v in fv]
+        x["pdf_f64"] = float(pv)
     case = {"name": name, "material": material, "mitsuba": plugin,
             "beckmann_g1": g1, "samples": all_samples}
     return case, bsdf, len(zeros) - len(kept_zeros)
@@ -645,6 +651,7 @@ NOTE = (
     "average of |r_s|^2 and |r_p|^2 for relative complex IOR eta + i k, cos_theta_i >= 0. "
     "Table inputs are float32-exact. "
     "At most 15% of a case's samples are exact zeros (f == 0 in all channels)."
+    " f_f64 / pdf_f64: the same quantities from an independent float64 numpy model of the formulas above (with Mitsuba's rational Beckmann G1), to separate float32 rounding in the reference from disagreements."
 )
 
 

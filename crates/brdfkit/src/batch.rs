@@ -12,14 +12,59 @@ use crate::geometry::Vec3;
 use crate::microfacet::MicrofacetDistribution;
 
 /// Evaluate f for every pair (wo[k], wi[k]) of unit local directions.
+/// Panics if the slices differ in length.
 pub fn f_batch(bsdf: &Bsdf, wo: [&[f32]; 3], wi: [&[f32]; 3], mode: TransportMode, out: [&mut [f32]; 3]) {
+    let level = if cpu_has_avx512() {
+        SimdLevel::Avx512
+    } else if cpu_has_avx2() {
+        SimdLevel::Avx2
+    } else {
+        SimdLevel::Baseline
+    };
+    f_batch_at_level(bsdf, level, wo, wi, mode, out)
+}
+
+/// Instruction-set levels of the batch kernels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimdLevel {
+    /// The scalar f64 model, pair by pair.
+    Scalar,
+    /// The f32 kernel compiled for the baseline target.
+    Baseline,
+    /// The f32 kernel compiled for AVX2 and FMA.
+    Avx2,
+    /// The f32 kernel with AVX-512 intrinsics.
+    Avx512,
+}
+
+impl SimdLevel {
+    /// Whether this CPU can run the level.
+    pub fn available(self) -> bool {
+        match self {
+            SimdLevel::Scalar | SimdLevel::Baseline => true,
+            SimdLevel::Avx2 => cpu_has_avx2(),
+            SimdLevel::Avx512 => cpu_has_avx512(),
+        }
+    }
+}
+
+/// `f_batch` at a chosen level (for tests and comparisons); a level this CPU lacks, or a BSDF
+/// without a kernel, falls back to the scalar path.
+pub fn f_batch_at_level(
+    bsdf: &Bsdf,
+    level: SimdLevel,
+    wo: [&[f32]; 3],
+    wi: [&[f32]; 3],
+    mode: TransportMode,
+    out: [&mut [f32]; 3],
+) {
     let n = wo[0].len();
     assert!(
         wo.iter().chain(wi.iter()).all(|s| s.len() == n) && out.iter().all(|s| s.len() == n),
         "f_batch: every slice must have the same length"
     );
-    if let Some(k) = GgxKernel::for_bsdf(bsdf) {
-        k.run(wo, wi, out);
+    if let (Some(k), true) = (GgxKernel::for_bsdf(bsdf), level != SimdLevel::Scalar && level.available()) {
+        k.run(level, wo, wi, out);
         return;
     }
     let [r, g, b] = out;
@@ -137,20 +182,21 @@ impl GgxKernel {
         })
     }
 
-    fn run(&self, wo: [&[f32]; 3], wi: [&[f32]; 3], out: [&mut [f32]; 3]) {
+    fn run(&self, level: SimdLevel, wo: [&[f32]; 3], wi: [&[f32]; 3], out: [&mut [f32]; 3]) {
         #[cfg(target_arch = "x86_64")]
         {
-            if cpu_has_avx512() {
+            if level == SimdLevel::Avx512 && cpu_has_avx512() {
                 // SAFETY: the CPU supports the features the function is compiled for.
                 unsafe { self.run_avx512(wo, wi, out) };
                 return;
             }
-            if cpu_has_avx2() {
+            if level == SimdLevel::Avx2 && cpu_has_avx2() {
                 // SAFETY: as above.
                 unsafe { self.run_avx2(wo, wi, out) };
                 return;
             }
         }
+        let _ = level;
         self.run_generic(wo, wi, out)
     }
 
@@ -290,7 +336,7 @@ mod avx512 {
     }
 
     /// Sixteen evaluations. Unit directions are assumed, so that the half-vector cosine is
-    /// c^2 = (1 + wo.wi) / 2 and |wo + wi|^2 = 4 c^2.
+    /// c^2 = |wo + wi|^2 / 4.
     #[inline]
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
@@ -308,12 +354,13 @@ mod avx512 {
         let zero = _mm512_setzero_ps();
         let one = _mm512_set1_ps(1.0);
         let tiny = _mm512_set1_ps(1e-30);
-        let dot = _mm512_fmadd_ps(ox, ix, _mm512_fmadd_ps(oy, iy, _mm512_mul_ps(oz, iz)));
-        let c2 =
-            _mm512_min_ps(_mm512_max_ps(_mm512_fmadd_ps(dot, _mm512_set1_ps(0.5), _mm512_set1_ps(0.5)), zero), one);
         let hx = _mm512_add_ps(ox, ix);
         let hy = _mm512_add_ps(oy, iy);
         let hz = _mm512_add_ps(oz, iz);
+        // |h|^2 from the summed components keeps its precision near back-scattering, where
+        // 1 + wo.wi would cancel.
+        let len2 = _mm512_fmadd_ps(hx, hx, _mm512_fmadd_ps(hy, hy, _mm512_mul_ps(hz, hz)));
+        let c2 = _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(0.25), len2), one);
         // GGX with the unnormalised half vector: D = |h|^4 / (pi ax ay t^2).
         let t = _mm512_fmadd_ps(
             _mm512_mul_ps(hx, hx),
@@ -360,7 +407,7 @@ mod avx512 {
         // One division: f_c = scale_c n_c |h|^4 / (t^2 G-denominator d_r d_g d_b / d_c).
         let dgb = _mm512_mul_ps(dg, db);
         let den = _mm512_mul_ps(_mm512_mul_ps(_mm512_mul_ps(t, t), gden), _mm512_mul_ps(dr, dgb));
-        let len4 = _mm512_mul_ps(_mm512_set1_ps(16.0), _mm512_mul_ps(c2, c2));
+        let len4 = _mm512_mul_ps(len2, len2);
         let inv = _mm512_div_ps(len4, den);
         let valid = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(oz, zero)
             & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(iz, zero)
