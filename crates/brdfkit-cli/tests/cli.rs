@@ -198,7 +198,18 @@ fn albedo_csv_and_table() {
 fn list_names_every_model_and_preset() {
     let o = brdfkit(&["list", "--examples"], None);
     let out = stdout(&o);
-    for m in ["lambertian", "oren-nayar", "phong", "blinn-phong", "microfacet", "rough-dielectric", "fresnel-blend", "lafortune", "ward", "mix"] {
+    for m in [
+        "lambertian",
+        "oren-nayar",
+        "phong",
+        "blinn-phong",
+        "microfacet",
+        "rough-dielectric",
+        "fresnel-blend",
+        "lafortune",
+        "ward",
+        "mix",
+    ] {
         assert!(out.contains(m), "{m}");
     }
     for p in ["glass", "diamond", "Au", "seed:steel", "[0.0001, 10]"] {

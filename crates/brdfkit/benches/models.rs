@@ -4,9 +4,9 @@
 
 use brdfkit::catalog::GALLERY;
 use brdfkit::material::MaterialDesc;
-use brdfkit::sampling::{sample_uniform_hemisphere, Sampler};
+use brdfkit::sampling::{Sampler, sample_uniform_hemisphere};
 use brdfkit::{TransportMode, Vec2, Vec3};
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
 const N: usize = 1024;
@@ -14,7 +14,9 @@ const N: usize = 1024;
 fn directions(seed: u64) -> Vec<(Vec3, Vec3, f64, Vec2)> {
     let mut s = Sampler::new(seed, 0);
     (0..N)
-        .map(|_| (sample_uniform_hemisphere(s.next_2d()), sample_uniform_hemisphere(s.next_2d()), s.next_1d(), s.next_2d()))
+        .map(|_| {
+            (sample_uniform_hemisphere(s.next_2d()), sample_uniform_hemisphere(s.next_2d()), s.next_1d(), s.next_2d())
+        })
         .collect()
 }
 
@@ -61,15 +63,26 @@ fn batch(c: &mut Criterion) {
     let mut g = c.benchmark_group("f_batch");
     g.throughput(Throughput::Elements(n as u64));
     for (name, json) in [
-        ("ggx-gold", r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#),
-        ("ggx-aniso-schlick", r#"{"type":"microfacet","distribution":{"type":"ggx","alpha_x":0.1,"alpha_y":0.3},"fresnel":{"type":"schlick","r0":0.04}}"#),
-        ("beckmann-gold", r#"{"type":"microfacet","distribution":{"type":"beckmann","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#),
+        (
+            "ggx-gold",
+            r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
+        ),
+        (
+            "ggx-aniso-schlick",
+            r#"{"type":"microfacet","distribution":{"type":"ggx","alpha_x":0.1,"alpha_y":0.3},"fresnel":{"type":"schlick","r0":0.04}}"#,
+        ),
+        (
+            "beckmann-gold",
+            r#"{"type":"microfacet","distribution":{"type":"beckmann","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
+        ),
     ] {
         let b = MaterialDesc::from_json_str(json).unwrap().build().unwrap();
         g.bench_function(name, |bench| {
             bench.iter_batched_ref(
                 || (vec![0f32; n], vec![0f32; n], vec![0f32; n]),
-                |(r, gg, bb)| b.f_batch([&d[0], &d[1], &d[2]], [&d[3], &d[4], &d[5]], TransportMode::Radiance, [r, gg, bb]),
+                |(r, gg, bb)| {
+                    b.f_batch([&d[0], &d[1], &d[2]], [&d[3], &d[4], &d[5]], TransportMode::Radiance, [r, gg, bb])
+                },
                 BatchSize::SmallInput,
             )
         });

@@ -1,14 +1,15 @@
 //! The batch path agrees with the scalar models at every instruction-set level, including
 //! lengths that are not multiples of the vector width, grazing and below-horizon directions.
 
-use brdfkit::batch::{f_batch_at_level, SimdLevel};
+use brdfkit::batch::{SimdLevel, f_batch_at_level};
 use brdfkit::material::MaterialDesc;
-use brdfkit::sampling::{sample_uniform_sphere, Sampler};
+use brdfkit::sampling::{Sampler, sample_uniform_sphere};
 use brdfkit::{TransportMode, Vec3};
 
 fn pairs(n: usize) -> Vec<(Vec3, Vec3)> {
     let mut s = Sampler::new(5, 0);
-    let mut v: Vec<(Vec3, Vec3)> = (0..n).map(|_| (sample_uniform_sphere(s.next_2d()), sample_uniform_sphere(s.next_2d()))).collect();
+    let mut v: Vec<(Vec3, Vec3)> =
+        (0..n).map(|_| (sample_uniform_sphere(s.next_2d()), sample_uniform_sphere(s.next_2d()))).collect();
     // Mostly upper-hemisphere pairs, plus special ones.
     for (a, b) in v.iter_mut().take(n * 3 / 4) {
         a.z = a.z.abs();
@@ -46,7 +47,14 @@ fn batch_matches_scalar_at_every_level() {
             }
             // Unaligned, odd-length outputs exercise the heads and tails of the vector loops.
             let (mut r, mut g, mut bb) = (vec![0f32; n + 1], vec![0f32; n + 1], vec![0f32; n + 1]);
-            f_batch_at_level(&b, level, [&ox, &oy, &oz], [&ix, &iy, &iz], TransportMode::Radiance, [&mut r[1..], &mut g[1..], &mut bb[1..]]);
+            f_batch_at_level(
+                &b,
+                level,
+                [&ox, &oy, &oz],
+                [&ix, &iy, &iz],
+                TransportMode::Radiance,
+                [&mut r[1..], &mut g[1..], &mut bb[1..]],
+            );
             for (k, (wo, wi)) in p.iter().enumerate() {
                 // The f32 inputs, evaluated in f64.
                 let wo32 = Vec3::new(ox[k] as f64, oy[k] as f64, oz[k] as f64);
@@ -57,7 +65,11 @@ fn batch_matches_scalar_at_every_level() {
                     let e = expect[c];
                     let tol = 2e-5 * e.abs() + 1e-6;
                     assert!(got[c].is_finite(), "{m} {level:?}: non-finite at {wo} {wi}");
-                    assert!((got[c] as f64 - e).abs() <= tol, "{m} {level:?} at wo {wo} wi {wi} channel {c}: {} vs {e}", got[c]);
+                    assert!(
+                        (got[c] as f64 - e).abs() <= tol,
+                        "{m} {level:?} at wo {wo} wi {wi} channel {c}: {} vs {e}",
+                        got[c]
+                    );
                 }
             }
         }

@@ -5,7 +5,7 @@ use brdfkit::fresnel::{fr_dielectric, r0_from_eta};
 use brdfkit::geometry::spherical_direction;
 use brdfkit::material::MaterialDesc;
 use brdfkit::math::{FRAC_1_PI, PI};
-use brdfkit::sampling::{sample_uniform_hemisphere, Sampler};
+use brdfkit::sampling::{Sampler, sample_uniform_hemisphere};
 use brdfkit::validation::albedo_estimate;
 use brdfkit::{Bsdf, Rgb, TransportMode, Vec2, Vec3};
 
@@ -99,7 +99,9 @@ fn phong_is_a_lafortune_lobe() {
     let l = bsdf(r#"{"type":"lafortune","diffuse":0.3,"lobes":[{"cx":-0.6,"cy":-0.6,"cz":0.6,"exponent":17}]}"#);
     // (0.6^(1/17) scaling would be needed for an exact ks; compare the shapes with ks = c^n.)
     let c: f64 = 0.6f64.powf(1.0 / 17.0);
-    let l2 = bsdf(&format!(r#"{{"type":"lafortune","diffuse":0.3,"lobes":[{{"cx":-{c},"cy":-{c},"cz":{c},"exponent":17}}]}}"#));
+    let l2 = bsdf(&format!(
+        r#"{{"type":"lafortune","diffuse":0.3,"lobes":[{{"cx":-{c},"cy":-{c},"cz":{c},"exponent":17}}]}}"#
+    ));
     for (wo, wi) in random_pairs(500, 4) {
         assert!(close(p.f(wo, wi, R), l2.f(wo, wi, R), 1e-12), "{} vs {}", p.f(wo, wi, R), l2.f(wo, wi, R));
     }
@@ -152,7 +154,8 @@ fn smooth_dielectric_weights() {
 
 #[test]
 fn specular_reflection_weight_is_fresnel() {
-    let b = bsdf(r#"{"type":"specular-reflection","reflectance":0.9,"fresnel":{"type":"conductor","eta":0.2,"k":3.0}}"#);
+    let b =
+        bsdf(r#"{"type":"specular-reflection","reflectance":0.9,"fresnel":{"type":"conductor","eta":0.2,"k":3.0}}"#);
     for t in [0.0, 0.5, 1.2, 1.55] {
         let wo = spherical_direction(t, 1.0);
         let s = b.sample_f(wo, 0.3, Vec2::splat(0.2), R).unwrap();
@@ -209,7 +212,9 @@ fn ward_specular_pdf_integrates_to_one() {
 fn torrance_sparrow_vgroove_matches_formula() {
     // f = D G F / (4 cos_o cos_i) with Blinn's D and the V-groove G, F = 1, written out here.
     let e = 30.0;
-    let b = bsdf(&format!(r#"{{"type":"microfacet","distribution":{{"type":"blinn","exponent":{e}}},"fresnel":{{"type":"none"}}}}"#));
+    let b = bsdf(&format!(
+        r#"{{"type":"microfacet","distribution":{{"type":"blinn","exponent":{e}}},"fresnel":{{"type":"none"}}}}"#
+    ));
     for (wo, wi) in random_pairs(300, 6) {
         let h = (wo + wi).normalize();
         let d = (e + 2.0) / (2.0 * PI) * h.z.powf(e);

@@ -2,7 +2,7 @@
 //! JSON and TOML describe the same thing, and descriptions round-trip.
 
 use brdfkit::catalog::{GALLERY, MODELS};
-use brdfkit::material::{load_material, MaterialDesc};
+use brdfkit::material::{MaterialDesc, load_material};
 
 fn error_of(json: &str) -> String {
     match MaterialDesc::from_json_str(json).and_then(|d| d.build().map(|_| ())) {
@@ -29,7 +29,9 @@ fn every_model_example_builds_and_round_trips() {
 fn unknown_fields_are_named() {
     let e = error_of(r#"{"type":"lambertian","reflectance":0.5,"albedo":1}"#);
     assert!(e.contains("albedo") && e.contains("unknown field"), "{e}");
-    let e = error_of(r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1,"beta":2},"fresnel":{"type":"none"}}"#);
+    let e = error_of(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1,"beta":2},"fresnel":{"type":"none"}}"#,
+    );
     assert!(e.starts_with("distribution.beta:"), "{e}");
     let e = error_of(r#"{"type":"lambertain","reflectance":0.5}"#);
     assert!(e.starts_with("type:") && e.contains("lambertian"), "{e}");
@@ -50,15 +52,27 @@ fn wrong_types_are_named() {
 #[test]
 fn out_of_range_values_name_field_and_range() {
     for (json, field, range) in [
-        (r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":-0.1},"fresnel":{"type":"none"}}"#, "distribution.alpha", "[0.0001, 10]"),
+        (
+            r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":-0.1},"fresnel":{"type":"none"}}"#,
+            "distribution.alpha",
+            "[0.0001, 10]",
+        ),
         (r#"{"type":"phong","specular":0.5,"exponent":-3}"#, "exponent", "[0, 1e6]"),
         (r#"{"type":"dielectric","eta":0}"#, "eta", "[0.001, 100]"),
         (r#"{"type":"dielectric","eta":-1.5}"#, "eta", "[0.001, 100]"),
         (r#"{"type":"oren-nayar","reflectance":0.5,"sigma":120}"#, "sigma", "[0, 90]"),
         (r#"{"type":"lambertian","reflectance":[0.5,-0.1,0.5]}"#, "reflectance", "non-negative"),
-        (r#"{"type":"fresnel-blend","diffuse":0.5,"specular":2,"distribution":{"type":"ggx","alpha":0.1}}"#, "specular", "[0, 1]"),
+        (
+            r#"{"type":"fresnel-blend","diffuse":0.5,"specular":2,"distribution":{"type":"ggx","alpha":0.1}}"#,
+            "specular",
+            "[0, 1]",
+        ),
         (r#"{"type":"ward","specular":0.1,"alpha_x":0,"alpha_y":0.1}"#, "alpha_x", "[0.0001, 10]"),
-        (r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"conductor","eta":-1,"k":3}}"#, "fresnel.eta", "[0.001, 100]"),
+        (
+            r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"conductor","eta":-1,"k":3}}"#,
+            "fresnel.eta",
+            "[0.001, 100]",
+        ),
     ] {
         let e = error_of(json);
         assert!(e.starts_with(&format!("{field}:")) && e.contains(range), "{json}: {e}");
@@ -74,7 +88,8 @@ fn nan_and_infinity_are_rejected() {
     // JSON has no NaN; TOML does.
     let e = MaterialDesc::from_toml_str("type = \"dielectric\"\neta = nan\n").unwrap_err().to_string();
     assert!(e.starts_with("eta:") && e.contains("finite"), "{e}");
-    let e = MaterialDesc::from_toml_str("type = \"lambertian\"\nreflectance = [0.1, inf, 0.2]\n").unwrap_err().to_string();
+    let e =
+        MaterialDesc::from_toml_str("type = \"lambertian\"\nreflectance = [0.1, inf, 0.2]\n").unwrap_err().to_string();
     assert!(e.starts_with("reflectance[1]:"), "{e}");
     assert!(MaterialDesc::from_json_str(r#"{"type":"dielectric","eta":1e999}"#).is_err());
 }
@@ -105,7 +120,9 @@ fn presets_and_spectral_files() {
     assert!(d.build().is_ok());
     let e = error_of(r#"{"type":"dielectric","eta":"adamantium"}"#);
     assert!(e.contains("unknown index-of-refraction preset") && e.contains("diamond"), "{e}");
-    let e = error_of(r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"conductor","material":"Xx"}}"#);
+    let e = error_of(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"conductor","material":"Xx"}}"#,
+    );
     assert!(e.starts_with("fresnel.material:"), "{e}");
     // Spectral files load at run time, resolved against the description's folder.
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/spectra/metals");
@@ -119,9 +136,12 @@ fn presets_and_spectral_files() {
         .build()
         .unwrap();
     let (wo, wi) = (brdfkit::Vec3::new(0.3, 0.1, 0.9).normalize(), brdfkit::Vec3::new(-0.2, 0.0, 0.95).normalize());
-    let (a, b) = (from_files.f(wo, wi, brdfkit::TransportMode::Radiance), preset.f(wo, wi, brdfkit::TransportMode::Radiance));
+    let (a, b) =
+        (from_files.f(wo, wi, brdfkit::TransportMode::Radiance), preset.f(wo, wi, brdfkit::TransportMode::Radiance));
     assert!((a - b).max_component().abs() < 1e-9, "{a} vs {b}");
-    let e = error_of(r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"conductor","eta":"nope.spd","k":1}}"#);
+    let e = error_of(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"conductor","eta":"nope.spd","k":1}}"#,
+    );
     assert!(e.starts_with("fresnel.eta:") && e.contains("nope.spd"), "{e}");
 }
 

@@ -80,7 +80,8 @@ fn bsdfs_agree_with_mitsuba() {
             total += 1;
             let (wo, wi) = (vec3(&s["wo"]), vec3(&s["wi"]));
             // Mitsuba's float32 values, and the float64 model of the same formulas.
-            let mut refs = [(vec3(&s["f"]), s["pdf"].as_f64().unwrap()), (vec3(&s["f_f64"]), s["pdf_f64"].as_f64().unwrap())];
+            let mut refs =
+                [(vec3(&s["f"]), s["pdf"].as_f64().unwrap()), (vec3(&s["f_f64"]), s["pdf_f64"].as_f64().unwrap())];
             if beckmann {
                 let up = |w: Vec3| if w.z < 0.0 { -w } else { w };
                 let ratio = |w: Vec3| g1_exact(up(w), ax, ay) / g1_walter(up(w), ax, ay);
@@ -93,7 +94,8 @@ fn bsdfs_agree_with_mitsuba() {
             let pdf = bsdf.pdf(wo, wi);
             let ours = [f[0], f[1], f[2], pdf];
             let (mitsuba, model) = (refs[0], refs[1]);
-            let theirs = [[mitsuba.0.x, mitsuba.0.y, mitsuba.0.z, mitsuba.1], [model.0.x, model.0.y, model.0.z, model.1]];
+            let theirs =
+                [[mitsuba.0.x, mitsuba.0.y, mitsuba.0.z, mitsuba.1], [model.0.x, model.0.y, model.0.z, model.1]];
             for q in 0..4 {
                 let o = ours[q];
                 let (m, d) = (theirs[0][q], theirs[1][q]);
@@ -115,12 +117,16 @@ fn bsdfs_agree_with_mitsuba() {
                     f32_outliers += 1;
                     continue;
                 }
-                failures.push(format!("{name} wo {wo} wi {wi} [{q}]: {o} vs Mitsuba {m}, float64 model {d} (rel {e:.2e})"));
+                failures
+                    .push(format!("{name} wo {wo} wi {wi} [{q}]: {o} vs Mitsuba {m}, float64 model {d} (rel {e:.2e})"));
             }
         }
         report.push(format!("{name}: max relative difference {worst:.1e}"));
     }
-    eprintln!("{}\n{compared} values compared, {f32_outliers} where Mitsuba's float32 rounding exceeds 1e-4", report.join("\n"));
+    eprintln!(
+        "{}\n{compared} values compared, {f32_outliers} where Mitsuba's float32 rounding exceeds 1e-4",
+        report.join("\n")
+    );
     assert!(total > 3000, "the reference covers {total} pairs");
     assert!(f32_outliers * 200 <= compared, "too many float32 outliers: {f32_outliers} of {compared}");
     assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));

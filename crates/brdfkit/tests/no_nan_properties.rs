@@ -27,7 +27,8 @@ fn eta() -> impl Strategy<Value = f64> {
 fn distribution() -> impl Strategy<Value = String> {
     prop_oneof![
         exponent().prop_map(|e| format!(r#"{{"type":"blinn","exponent":{e}}}"#)),
-        (exponent(), exponent()).prop_map(|(x, y)| format!(r#"{{"type":"ashikhmin-shirley","exponent_x":{x},"exponent_y":{y}}}"#)),
+        (exponent(), exponent())
+            .prop_map(|(x, y)| format!(r#"{{"type":"ashikhmin-shirley","exponent_x":{x},"exponent_y":{y}}}"#)),
         (alpha(), alpha()).prop_map(|(x, y)| format!(r#"{{"type":"beckmann","alpha_x":{x},"alpha_y":{y}}}"#)),
         (alpha(), alpha()).prop_map(|(x, y)| format!(r#"{{"type":"ggx","alpha_x":{x},"alpha_y":{y}}}"#)),
     ]
@@ -54,9 +55,13 @@ fn material() -> impl Strategy<Value = String> {
         color().prop_map(|c| format!(r#"{{"type":"lambertian","reflectance":{c}}}"#)),
         (color(), 0.0f64..=90.0).prop_map(|(c, s)| format!(r#"{{"type":"oren-nayar","reflectance":{c},"sigma":{s}}}"#)),
         (prop_oneof![Just("phong"), Just("blinn-phong")], color(), color(), exponent(), any::<bool>()).prop_map(
-            |(k, d, s, n, norm)| format!(r#"{{"type":"{k}","diffuse":{d},"specular":{s},"exponent":{n},"normalized":{norm}}}"#)
+            |(k, d, s, n, norm)| format!(
+                r#"{{"type":"{k}","diffuse":{d},"specular":{s},"exponent":{n},"normalized":{norm}}}"#
+            )
         ),
-        (distribution(), fresnel()).prop_map(|(d, f)| format!(r#"{{"type":"microfacet","distribution":{d},"fresnel":{f},"masking":"v-groove"}}"#)),
+        (distribution(), fresnel()).prop_map(|(d, f)| format!(
+            r#"{{"type":"microfacet","distribution":{d},"fresnel":{f},"masking":"v-groove"}}"#
+        )),
         (smith_distribution(), fresnel(), any::<bool>()).prop_map(|(d, f, c)| {
             let m = if c { "smith-correlated" } else { "smith" };
             format!(r#"{{"type":"microfacet","distribution":{d},"fresnel":{f},"masking":"{m}"}}"#)
@@ -64,12 +69,17 @@ fn material() -> impl Strategy<Value = String> {
         fresnel().prop_map(|f| format!(r#"{{"type":"specular-reflection","fresnel":{f}}}"#)),
         eta().prop_map(|e| format!(r#"{{"type":"specular-transmission","eta":{e}}}"#)),
         eta().prop_map(|e| format!(r#"{{"type":"dielectric","eta":{e}}}"#)),
-        (eta(), smith_distribution()).prop_map(|(e, d)| format!(r#"{{"type":"rough-dielectric","eta":{e},"distribution":{d}}}"#)),
-        (color(), color(), distribution()).prop_map(|(a, b, d)| format!(r#"{{"type":"fresnel-blend","diffuse":{a},"specular":{b},"distribution":{d}}}"#)),
+        (eta(), smith_distribution())
+            .prop_map(|(e, d)| format!(r#"{{"type":"rough-dielectric","eta":{e},"distribution":{d}}}"#)),
+        (color(), color(), distribution()).prop_map(|(a, b, d)| format!(
+            r#"{{"type":"fresnel-blend","diffuse":{a},"specular":{b},"distribution":{d}}}"#
+        )),
         (color(), -2.0f64..2.0, -2.0f64..2.0, exponent()).prop_map(|(d, cx, cz, n)| format!(
             r#"{{"type":"lafortune","diffuse":{d},"lobes":[{{"cx":{cx},"cy":{cx},"cz":{cz},"exponent":{n}}}]}}"#
         )),
-        (color(), color(), alpha(), alpha()).prop_map(|(d, s, x, y)| format!(r#"{{"type":"ward","diffuse":{d},"specular":{s},"alpha_x":{x},"alpha_y":{y}}}"#)),
+        (color(), color(), alpha(), alpha()).prop_map(|(d, s, x, y)| format!(
+            r#"{{"type":"ward","diffuse":{d},"specular":{s},"alpha_x":{x},"alpha_y":{y}}}"#
+        )),
     ]
 }
 

@@ -3,7 +3,7 @@
 
 use brdfkit::bxdf::{BsdfSample, BxdfFlags, Reciprocity};
 use brdfkit::material::MaterialDesc;
-use brdfkit::validation::{check_bsdf, CheckOptions, Scatter, Status};
+use brdfkit::validation::{CheckOptions, Scatter, Status, check_bsdf};
 use brdfkit::{Bsdf, Rgb, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -18,7 +18,9 @@ fn configurations() -> Vec<String> {
     }
     for (kind, ns) in [("phong", [0.0, 5.0, 50.0, 500.0]), ("blinn-phong", [1.0, 20.0, 200.0, 2000.0])] {
         for n in ns {
-            v.push(format!(r#"{{"type":"{kind}","diffuse":[0.4,0.3,0.2],"specular":0.5,"exponent":{n},"normalized":true}}"#));
+            v.push(format!(
+                r#"{{"type":"{kind}","diffuse":[0.4,0.3,0.2],"specular":0.5,"exponent":{n},"normalized":true}}"#
+            ));
         }
         v.push(format!(r#"{{"type":"{kind}","diffuse":0.5,"specular":0.05,"exponent":10,"ambient":0.1}}"#));
         v.push(format!(r#"{{"type":"{kind}","specular":[0.02,0.03,0.04],"exponent":100}}"#));
@@ -67,7 +69,9 @@ fn configurations() -> Vec<String> {
         v.push(format!(r#"{{"type":"microfacet","reflectance":0.95,"distribution":{d},"fresnel":{f}}}"#));
         if d.contains("beckmann") || d.contains("ggx") {
             let f2 = fresnels[(i + 3) % fresnels.len()];
-            v.push(format!(r#"{{"type":"microfacet","distribution":{d},"fresnel":{f2},"masking":"smith-correlated"}}"#));
+            v.push(format!(
+                r#"{{"type":"microfacet","distribution":{d},"fresnel":{f2},"masking":"smith-correlated"}}"#
+            ));
             v.push(format!(r#"{{"type":"microfacet","distribution":{d},"fresnel":{f},"masking":"v-groove"}}"#));
         }
     }
@@ -88,7 +92,10 @@ fn configurations() -> Vec<String> {
     for d in [distributions[1], distributions[4], distributions[8], distributions[13], distributions[18]] {
         v.push(format!(r#"{{"type":"fresnel-blend","diffuse":[0.5,0.3,0.2],"specular":0.05,"distribution":{d}}}"#));
     }
-    v.push(r#"{"type":"fresnel-blend","diffuse":0.8,"specular":[0.9,0.6,0.3],"distribution":{"type":"ggx","alpha":0.3}}"#.into());
+    v.push(
+        r#"{"type":"fresnel-blend","diffuse":0.8,"specular":[0.9,0.6,0.3],"distribution":{"type":"ggx","alpha":0.3}}"#
+            .into(),
+    );
     for l in [
         r#"{"diffuse":0.2,"lobes":[{"cx":-1.0,"cy":-1.0,"cz":0.95,"exponent":20}]}"#,
         r#"{"diffuse":0.1,"lobes":[{"cx":-1.0,"cy":-1.0,"cz":0.95,"exponent":20},{"cx":0.6,"cy":0.6,"cz":0.6,"exponent":5}]}"#,
@@ -124,13 +131,22 @@ fn configurations() -> Vec<String> {
 fn every_configuration_passes_the_suite() {
     let configs = configurations();
     assert!(configs.len() >= 100, "only {} configurations", configs.len());
-    let built: Vec<(String, Bsdf)> =
-        configs.iter().map(|c| (c.clone(), MaterialDesc::from_json_str(c).and_then(|d| d.build()).unwrap_or_else(|e| panic!("{c}: {e}")))).collect();
+    let built: Vec<(String, Bsdf)> = configs
+        .iter()
+        .map(|c| {
+            (c.clone(), MaterialDesc::from_json_str(c).and_then(|d| d.build()).unwrap_or_else(|e| panic!("{c}: {e}")))
+        })
+        .collect();
     // Every model of the schema is covered.
     for m in brdfkit::catalog::MODELS {
-        assert!(configs.iter().any(|c| c.contains(&format!(r#""type":"{}""#, m.name))), "no configuration of {}", m.name);
+        assert!(
+            configs.iter().any(|c| c.contains(&format!(r#""type":"{}""#, m.name))),
+            "no configuration of {}",
+            m.name
+        );
     }
-    let mut opts = CheckOptions { chi2_samples: 300_000, energy_samples: 20_000, pairs: 400, ..CheckOptions::default() };
+    let mut opts =
+        CheckOptions { chi2_samples: 300_000, energy_samples: 20_000, pairs: 400, ..CheckOptions::default() };
     opts.sidak_tests = built.iter().map(|(_, b)| opts.chi2_tests_for(b)).sum();
     let failures: Vec<String> = built
         .par_iter()
@@ -189,10 +205,12 @@ impl Scatter for Broken {
     }
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
         if self.defect == Defect::WrongPdf {
-            let other = MaterialDesc::from_json_str(r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.33},"fresnel":{"type":"none"}}"#)
-                .unwrap()
-                .build()
-                .unwrap();
+            let other = MaterialDesc::from_json_str(
+                r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.33},"fresnel":{"type":"none"}}"#,
+            )
+            .unwrap()
+            .build()
+            .unwrap();
             return other.pdf(wo, wi);
         }
         self.inner.pdf(wo, wi)
@@ -219,10 +237,12 @@ impl Scatter for Broken {
 }
 
 fn ggx() -> Bsdf {
-    MaterialDesc::from_json_str(r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"none"}}"#)
-        .unwrap()
-        .build()
-        .unwrap()
+    MaterialDesc::from_json_str(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"none"}}"#,
+    )
+    .unwrap()
+    .build()
+    .unwrap()
 }
 
 fn status_of(defect: Defect, inner: Bsdf, check: &str) -> Status {
@@ -259,10 +279,12 @@ fn consistency_check_catches_mismatched_samples() {
 
 #[test]
 fn adjoint_check_catches_wrong_importance_mode() {
-    let glass = MaterialDesc::from_json_str(r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#)
-        .unwrap()
-        .build()
-        .unwrap();
+    let glass = MaterialDesc::from_json_str(
+        r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#,
+    )
+    .unwrap()
+    .build()
+    .unwrap();
     assert_eq!(status_of(Defect::WrongAdjoint, glass, "adjoint"), Status::Fail);
 }
 
