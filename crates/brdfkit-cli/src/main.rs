@@ -30,6 +30,10 @@ enum Command {
     Bench(cmd::bench::Args),
     /// List the models, their parameters and ranges, and the presets
     List(cmd::list::Args),
+    /// Turn a material or raw measurements into a MERL table (.binary)
+    Tabulate(cmd::tabulate::Args),
+    /// Generate MERL tables of randomised analytic materials, with a manifest
+    Synth(cmd::synth::Args),
 }
 
 fn main() {
@@ -50,6 +54,8 @@ fn main() {
         Command::Check(a) => cmd::check::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::List(a) => cmd::list::run(a),
+        Command::Tabulate(a) => cmd::tabulate::run(a),
+        Command::Synth(a) => cmd::synth::run(a),
     };
     common::finish(result);
 }

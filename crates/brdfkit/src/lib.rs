@@ -18,4 +18,5 @@ pub use bsdf::Bsdf;
 pub use bxdf::{BsdfSample, BxDF, Bxdf, BxdfFlags, TransportMode};
 pub mod catalog;
 pub mod material;
+pub mod measured;
 pub mod validation;

@@ -463,6 +463,7 @@ pub enum MaterialDesc {
     FresnelBlend(FresnelBlendDesc),
     Lafortune(LafortuneDesc),
     Ward(WardDesc),
+    Measured(MeasuredDesc),
     Mix(MixDesc),
 }
 
@@ -479,6 +480,7 @@ tagged_enum_deserialize!(MaterialDesc, "a material", {
     "fresnel-blend" => FresnelBlend(FresnelBlendDesc),
     "lafortune" => Lafortune(LafortuneDesc),
     "ward" => Ward(WardDesc),
+    "measured" => Measured(MeasuredDesc),
     "mix" => Mix(MixDesc),
 });
 
@@ -601,6 +603,19 @@ pub struct WardDesc {
     pub alpha_x: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha_y: Option<f64>,
+}
+
+/// `{"type":"measured","file":"gold.binary","interpolate":false,"format":"merl"}`: measured data
+/// (see `crate::measured`), a MERL table (`.binary`), Cornell samples (`.brdf`) or angle CSV
+/// (`.csv`); `format` overrides the extension, `interpolate` applies to MERL tables.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasuredDesc {
+    pub file: String,
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub interpolate: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<String>,
 }
 
 /// `{"type":"mix","components":[{"weight":w,"bsdf":{...}}, ...]}`
@@ -780,6 +795,7 @@ impl MaterialDesc {
             MaterialDesc::FresnelBlend(_) => "fresnel-blend",
             MaterialDesc::Lafortune(_) => "lafortune",
             MaterialDesc::Ward(_) => "ward",
+            MaterialDesc::Measured(_) => "measured",
             MaterialDesc::Mix(_) => "mix",
         }
     }
@@ -939,6 +955,24 @@ impl MaterialDesc {
                     alpha_x: ax,
                     alpha_y: ay,
                 })
+            }
+            MaterialDesc::Measured(MeasuredDesc { file, interpolate, format }) => {
+                use crate::measured::{Measured, MeasuredFormat, MeasuredOptions};
+                let format = match format {
+                    None => None,
+                    Some(f) => Some(MeasuredFormat::from_name(f).ok_or_else(|| {
+                        err(
+                            &join(path, "format"),
+                            format!("unknown format `{f}` (known: {})", MeasuredFormat::NAMES.join(", ")),
+                        )
+                    })?),
+                };
+                let m = Measured::load(&resolve_path(file, base), format, MeasuredOptions { interpolate: *interpolate })
+                    .map_err(|e| err(&join(path, "file"), e.to_string()))?;
+                if *interpolate && !matches!(m, Measured::Table(_)) {
+                    return Err(err(&join(path, "interpolate"), "interpolation applies to MERL tables only"));
+                }
+                Bxdf::Measured(m)
             }
             MaterialDesc::Mix(_) => return Err(err(path, "a mix has several BxDFs; build it with `build`")),
         })

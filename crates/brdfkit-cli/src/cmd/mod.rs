@@ -4,3 +4,5 @@ pub mod check;
 pub mod eval;
 pub mod list;
 pub mod sample;
+pub mod synth;
+pub mod tabulate;

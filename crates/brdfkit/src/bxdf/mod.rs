@@ -233,6 +233,7 @@ pub enum Bxdf {
     FresnelBlend(FresnelBlend),
     Lafortune(Lafortune),
     Ward(Ward),
+    Measured(crate::measured::Measured),
 }
 
 macro_rules! dispatch {
@@ -250,6 +251,7 @@ macro_rules! dispatch {
             Bxdf::FresnelBlend($b) => $e,
             Bxdf::Lafortune($b) => $e,
             Bxdf::Ward($b) => $e,
+            Bxdf::Measured($b) => $e,
         }
     };
 }
@@ -270,6 +272,7 @@ impl Bxdf {
             Bxdf::FresnelBlend(_) => "fresnel-blend",
             Bxdf::Lafortune(_) => "lafortune",
             Bxdf::Ward(_) => "ward",
+            Bxdf::Measured(_) => "measured",
         }
     }
 

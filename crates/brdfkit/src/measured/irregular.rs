@@ -1,0 +1,345 @@
+//! Irregularly sampled isotropic BRDFs: scattered measurements looked up through a kd-tree with
+//! Gaussian weights, as pbrt-v2's `IrregIsotropicBRDF` (Pharr and Humphreys, "Physically Based
+//! Rendering", 2nd ed., section 8.6.1).
+//!
+//! A pair of directions maps to the point (sin theta_i sin theta_o, delta phi / pi,
+//! cos theta_i cos theta_o), with delta phi the azimuth difference folded into [0, pi]: the same
+//! point for (wo, wi) and (wi, wo), and for any rotation about the normal. A lookup gathers the
+//! samples within squared distance r2 of the query, starting at r2 = 0.001 and doubling until more
+//! than two are found or r2 exceeds 1.5, and averages their RGB values with weights
+//! exp(-100 d^2). Negative channels (out-of-gamut spectra) are kept through the average; only
+//! the result is clamped at zero. Where no sample is found, the nearest sample's value is used.
+
+use super::MeasuredError;
+use crate::bxdf::{BsdfSample, BxDF, BxdfFlags, TransportMode};
+use crate::geometry::{Vec2, Vec3};
+use crate::math::{FRAC_1_PI, PI};
+use crate::sampling::sample_cosine_hemisphere;
+use crate::spectrum::Rgb;
+use crate::spectrum::sampled::SpectrumToRgb;
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Starting squared search radius.
+pub const START_RADIUS2: f64 = 0.001;
+/// The search stops growing past this squared radius.
+pub const MAX_RADIUS2: f64 = 1.5;
+/// Gaussian falloff: weight exp(-FALLOFF d^2).
+pub const FALLOFF: f64 = 100.0;
+/// Largest text file accepted (bytes).
+pub const MAX_TEXT_BYTES: u64 = 1 << 30;
+
+/// The remapped coordinates of a direction pair.
+#[inline]
+pub fn remap(wo: Vec3, wi: Vec3) -> [f64; 3] {
+    let (ci, co) = (wi.z.clamp(-1.0, 1.0), wo.z.clamp(-1.0, 1.0));
+    let (si, so) = ((1.0 - ci * ci).max(0.0).sqrt(), (1.0 - co * co).max(0.0).sqrt());
+    let phi = |w: Vec3| if w.x == 0.0 && w.y == 0.0 { 0.0 } else { w.y.atan2(w.x) };
+    let mut dphi = (phi(wi) - phi(wo)).abs();
+    if dphi > PI {
+        dphi = 2.0 * PI - dphi;
+    }
+    [si * so, dphi / PI, ci * co]
+}
+
+/// Scattered isotropic BRDF samples (pbrt-v2's `IrregIsotropicBRDF` data): remapped points, their
+/// RGB values (1/sr, possibly negative), and a kd-tree over the points.
+pub struct IrregularSamples {
+    points: Vec<[f64; 3]>,
+    values: Vec<Rgb>,
+    tree: ImmutableKdTree<f64, 3>,
+}
+
+impl std::fmt::Debug for IrregularSamples {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "IrregularSamples {{ {} samples }}", self.points.len())
+    }
+}
+
+impl PartialEq for IrregularSamples {
+    fn eq(&self, o: &IrregularSamples) -> bool {
+        self.points == o.points && self.values == o.values
+    }
+}
+
+/// One measured sample: directions and RGB value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub wo: Vec3,
+    pub wi: Vec3,
+    pub value: Rgb,
+}
+
+impl IrregularSamples {
+    /// Build the lookup structure over samples; `name` names the source in errors.
+    pub fn new(samples: &[Sample], name: &str) -> Result<IrregularSamples, MeasuredError> {
+        if samples.is_empty() {
+            return Err(MeasuredError::new(name, "no samples"));
+        }
+        if samples.len() > u32::MAX as usize {
+            return Err(MeasuredError::new(name, "more than 2^32 samples"));
+        }
+        let points: Vec<[f64; 3]> = samples.iter().map(|s| remap(s.wo, s.wi)).collect();
+        let values = samples.iter().map(|s| s.value).collect();
+        let tree = ImmutableKdTree::new_from_slice(&points)
+            .map_err(|e| MeasuredError::new(name, format!("cannot build the kd-tree: {e:?}")))?;
+        Ok(IrregularSamples { points, values, tree })
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The remapped points and values, in input order.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+    pub fn values(&self) -> &[Rgb] {
+        &self.values
+    }
+
+    /// The interpolated value at a direction pair (see the module documentation), clamped at 0.
+    pub fn lookup(&self, wo: Vec3, wi: Vec3) -> Rgb {
+        self.lookup_point(remap(wo, wi))
+    }
+
+    /// The interpolated value at a remapped point, clamped at 0.
+    pub fn lookup_point(&self, q: [f64; 3]) -> Rgb {
+        if !q.iter().all(|x| x.is_finite()) {
+            return Rgb::ZERO;
+        }
+        let mut r2 = START_RADIUS2;
+        loop {
+            let found = self.tree.query(&q).within::<SquaredEuclidean<f64>>(r2).unsorted().execute();
+            if found.len() > 2 || r2 > MAX_RADIUS2 {
+                if !found.is_empty() {
+                    let mut sum = Rgb::ZERO;
+                    let mut wsum = 0.0;
+                    for r in &found {
+                        let w = (-FALLOFF * r.distance).exp();
+                        sum += self.values[r.item as usize] * w;
+                        wsum += w;
+                    }
+                    if wsum > 0.0 {
+                        return (sum / wsum).map(|v| v.max(0.0));
+                    }
+                }
+                break;
+            }
+            r2 *= 2.0;
+        }
+        let nearest = self.tree.query(&q).nearest_one::<SquaredEuclidean<f64>>().execute();
+        self.values[nearest.item as usize].map(|v| v.max(0.0))
+    }
+
+    /// Parse the Cornell / pbrt-v2 text format: `#` comments; the number of wavelengths W, W
+    /// wavelengths in nm, then records of theta_i, phi_i, theta_o, phi_o (radians) and W spectral
+    /// values (1/sr), converted to linear sRGB with [`SpectrumToRgb`].
+    pub fn parse_cornell(text: &str, name: &str) -> Result<IrregularSamples, MeasuredError> {
+        let bad = |p: String| MeasuredError::new(name, p);
+        let mut nums = numbers(text);
+        let mut next = |what: &str| -> Result<Option<(f64, usize)>, MeasuredError> {
+            match nums.next() {
+                None => Ok(None),
+                Some(Ok(x)) => Ok(Some(x)),
+                Some(Err((tok, line))) => Err(bad(format!("line {line}: '{tok}' is not a number (reading {what})"))),
+            }
+        };
+        let (w, line) = next("the number of wavelengths")?
+            .ok_or_else(|| bad("no data: the file holds only blank lines and comments".into()))?;
+        if !((1.0..=10_000.0).contains(&w) && w.fract() == 0.0) {
+            return Err(bad(format!(
+                "line {line}: the number of wavelengths must be a whole number in [1, 10000], got {w}"
+            )));
+        }
+        let w = w as usize;
+        let mut wavelengths = Vec::with_capacity(w);
+        for k in 0..w {
+            let (x, line) =
+                next("the wavelengths")?.ok_or_else(|| bad(format!("ends after {k} of the {w} wavelengths")))?;
+            if !x.is_finite() {
+                return Err(bad(format!("line {line}: wavelength {} is {x}", k + 1)));
+            }
+            wavelengths.push(x);
+        }
+        let conv = SpectrumToRgb::new(&wavelengths).map_err(|e| bad(format!("wavelengths: {e}")))?;
+        let per = 4 + w;
+        let mut samples = Vec::new();
+        let mut rec = Vec::with_capacity(per);
+        let mut count = 0usize;
+        while let Some((x, line)) = next("a record")? {
+            count += 1;
+            if !x.is_finite() {
+                return Err(bad(format!("line {line}: value {x} is not finite")));
+            }
+            rec.push(x);
+            if rec.len() == per {
+                let (ti, pi, to, po) = (rec[0], rec[1], rec[2], rec[3]);
+                check_angles(ti, to).map_err(|p| bad(format!("line {line}: {p}")))?;
+                let value = conv.to_rgb(&rec[4..]).map_err(|e| bad(format!("line {line}: {e}")))?;
+                samples.push(Sample {
+                    wi: crate::geometry::spherical_direction(ti, pi),
+                    wo: crate::geometry::spherical_direction(to, po),
+                    value,
+                });
+                rec.clear();
+            }
+        }
+        if !rec.is_empty() {
+            return Err(bad(format!(
+                "{count} numbers after the wavelengths do not divide into records of 4 angles + {w} values ({} left over)",
+                rec.len()
+            )));
+        }
+        if samples.is_empty() {
+            return Err(bad("no records after the wavelengths".into()));
+        }
+        IrregularSamples::new(&samples, name)
+    }
+
+    /// Read a Cornell `.brdf` file.
+    pub fn read_cornell(path: &Path) -> Result<IrregularSamples, MeasuredError> {
+        let bytes = super::read_limited(path, MAX_TEXT_BYTES, "measured-data text file")?;
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|e| MeasuredError::new(path.display().to_string(), format!("not UTF-8 text: {e}")))?;
+        IrregularSamples::parse_cornell(text, &path.display().to_string())
+    }
+
+    /// Parse CSV rows `theta_i, phi_i, theta_o, phi_o, r, g, b` (radians, linear RGB in 1/sr);
+    /// `#` comments, blank lines and a header line are allowed.
+    pub fn parse_angle_csv(text: &str, name: &str) -> Result<IrregularSamples, MeasuredError> {
+        let bad = |p: String| MeasuredError::new(name, p);
+        let mut samples = Vec::new();
+        let mut first = true;
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').map(|f| f.trim()).collect();
+            let parsed: Result<Vec<f64>, &str> = fields.iter().map(|f| f.parse::<f64>().map_err(|_| *f)).collect();
+            let v = match parsed {
+                Ok(v) => v,
+                // A first line of names is a header.
+                Err(_) if first && fields.iter().all(|f| f.parse::<f64>().is_err()) => {
+                    first = false;
+                    continue;
+                }
+                Err(tok) => return Err(bad(format!("line {}: '{tok}' is not a number", i + 1))),
+            };
+            first = false;
+            if v.len() != 7 {
+                return Err(bad(format!(
+                    "line {}: {} fields; each row has 7: theta_i, phi_i, theta_o, phi_o, r, g, b",
+                    i + 1,
+                    v.len()
+                )));
+            }
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return Err(bad(format!("line {}: value {x} is not finite", i + 1)));
+            }
+            check_angles(v[0], v[2]).map_err(|p| bad(format!("line {}: {p}", i + 1)))?;
+            samples.push(Sample {
+                wi: crate::geometry::spherical_direction(v[0], v[1]),
+                wo: crate::geometry::spherical_direction(v[2], v[3]),
+                value: Rgb::new(v[4], v[5], v[6]),
+            });
+        }
+        if samples.is_empty() {
+            return Err(bad("no data rows".into()));
+        }
+        IrregularSamples::new(&samples, name)
+    }
+
+    /// Read a CSV file of angle samples.
+    pub fn read_angle_csv(path: &Path) -> Result<IrregularSamples, MeasuredError> {
+        let bytes = super::read_limited(path, MAX_TEXT_BYTES, "measured-data text file")?;
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|e| MeasuredError::new(path.display().to_string(), format!("not UTF-8 text: {e}")))?;
+        IrregularSamples::parse_angle_csv(text, &path.display().to_string())
+    }
+}
+
+fn check_angles(theta_i: f64, theta_o: f64) -> Result<(), String> {
+    for (what, t) in [("theta_i", theta_i), ("theta_o", theta_o)] {
+        if !(0.0..=PI / 2.0 + 1e-6).contains(&t) {
+            return Err(format!("{what} = {t} rad is outside [0, pi/2] (reflection data)"));
+        }
+    }
+    Ok(())
+}
+
+/// The numbers of a text with `#` comments, with their line numbers; a token that is not a
+/// number is returned as an error with its line.
+fn numbers(text: &str) -> impl Iterator<Item = Result<(f64, usize), (String, usize)>> + '_ {
+    text.lines().enumerate().flat_map(|(i, line)| {
+        let content = line.split('#').next().unwrap_or("");
+        content.split(|c: char| c.is_whitespace() || c == ',').filter(|t| !t.is_empty()).map(move |t| {
+            match t.parse::<f64>() {
+                Ok(x) => Ok((x, i + 1)),
+                Err(_) => Err((t.chars().take(40).collect(), i + 1)),
+            }
+        })
+    })
+}
+
+/// A measured isotropic BRDF from scattered samples (pbrt-v2's `IrregIsotropicBRDF`), sampled
+/// with the cosine distribution.
+#[derive(Clone, Debug)]
+pub struct IrregularBxdf {
+    data: Arc<IrregularSamples>,
+}
+
+impl PartialEq for IrregularBxdf {
+    fn eq(&self, o: &IrregularBxdf) -> bool {
+        Arc::ptr_eq(&self.data, &o.data) || self.data == o.data
+    }
+}
+
+impl IrregularBxdf {
+    pub fn new(data: Arc<IrregularSamples>) -> IrregularBxdf {
+        IrregularBxdf { data }
+    }
+    pub fn data(&self) -> &Arc<IrregularSamples> {
+        &self.data
+    }
+}
+
+impl BxDF for IrregularBxdf {
+    fn flags(&self) -> BxdfFlags {
+        BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
+    }
+    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
+        if !(wo.z > 0.0 && wi.z > 0.0) {
+            return Rgb::ZERO;
+        }
+        self.data.lookup(wo, wi)
+    }
+    fn sample_f(&self, wo: Vec3, _uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+        if !(wo.z > 0.0) {
+            return None;
+        }
+        let wi = sample_cosine_hemisphere(u);
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            f: self.f(wo, wi, mode),
+            pdf: wi.z * FRAC_1_PI,
+            flags: BxdfFlags::GLOSSY_REFLECTION,
+            eta: 1.0,
+        })
+    }
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        if !(wo.z > 0.0 && wi.z > 0.0) {
+            return 0.0;
+        }
+        wi.z * FRAC_1_PI
+    }
+}

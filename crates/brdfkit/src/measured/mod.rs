@@ -1,0 +1,213 @@
+//! Measured reflectance: MERL half-angle tables, irregular isotropic samples, and the tools that
+//! turn analytic models and raw measurements into tables.
+//!
+//! - [`merl`]: the `.binary` tables of the MERL database (Matusik et al. 2003), read, written
+//!   and looked up exactly as MERL's reference reader does, or with interpolation.
+//! - [`sampling`]: importance sampling of a table through a tabulated half-vector distribution.
+//! - [`irregular`]: scattered isotropic samples (the Cornell `.brdf` text files, or CSV), looked up
+//!   through a kd-tree with Gaussian weights (pbrt-v2's `IrregIsotropicBRDF`).
+//! - [`tabulate`]: a table from any BSDF (value at each bin's centre) or from raw samples (binned,
+//!   with a robust average per bin), streaming with bounded memory.
+//! - [`synth`]: a synthetic database of tables from randomised analytic materials.
+//!
+//! Every reader reports a problem as one [`MeasuredError`] naming the file, never panics, and
+//! allocates no more than the size of the file justifies. Every writer writes a temporary file
+//! next to the destination and renames it, so that an interrupted run leaves no partial output.
+
+pub mod irregular;
+pub mod merl;
+pub mod sampling;
+pub mod synth;
+pub mod tabulate;
+
+use crate::bxdf::{BsdfSample, BxDF, BxdfFlags, TransportMode};
+use crate::geometry::{Vec2, Vec3};
+use crate::spectrum::Rgb;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+pub use irregular::{IrregularBxdf, IrregularSamples};
+pub use merl::{MerlTable, TableBxdf};
+
+/// A problem with a measured-data file: which file, and what is wrong with it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeasuredError {
+    pub file: String,
+    pub problem: String,
+}
+
+impl MeasuredError {
+    pub fn new(file: impl Into<String>, problem: impl Into<String>) -> MeasuredError {
+        MeasuredError { file: file.into(), problem: problem.into() }
+    }
+
+    /// An I/O failure on `file` while doing `what` (e.g. "cannot read").
+    pub fn io(file: &Path, what: &str, e: &std::io::Error) -> MeasuredError {
+        MeasuredError::new(file.display().to_string(), format!("{what}: {}", crate::material::io_reason(e)))
+    }
+}
+
+impl fmt::Display for MeasuredError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "'{}': {}", self.file, self.problem)
+    }
+}
+
+impl std::error::Error for MeasuredError {}
+
+/// The formats of measured data brdfkit reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeasuredFormat {
+    /// MERL `.binary` half-angle table.
+    Merl,
+    /// Cornell / pbrt-v2 text: wavelengths, then (theta_i, phi_i, theta_o, phi_o, spectrum) records.
+    Cornell,
+    /// CSV rows of theta_i, phi_i, theta_o, phi_o, r, g, b (radians, linear RGB, 1/sr).
+    AngleCsv,
+}
+
+impl MeasuredFormat {
+    /// The names accepted by the material description's `format` field.
+    pub const NAMES: &'static [&'static str] = &["merl", "cornell", "csv"];
+
+    pub fn from_name(name: &str) -> Option<MeasuredFormat> {
+        match name {
+            "merl" => Some(MeasuredFormat::Merl),
+            "cornell" => Some(MeasuredFormat::Cornell),
+            "csv" => Some(MeasuredFormat::AngleCsv),
+            _ => None,
+        }
+    }
+
+    /// The format implied by a file name: `.binary` (MERL), `.brdf` (Cornell), `.csv`.
+    pub fn from_path(path: &Path) -> Option<MeasuredFormat> {
+        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+            Some("binary") => Some(MeasuredFormat::Merl),
+            Some("brdf") => Some(MeasuredFormat::Cornell),
+            Some("csv") => Some(MeasuredFormat::AngleCsv),
+            _ => None,
+        }
+    }
+}
+
+/// Options of a measured BxDF.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeasuredOptions {
+    /// MERL tables: interpolate between bin centres instead of MERL's nearest-bin lookup.
+    pub interpolate: bool,
+}
+
+/// A measured reflection model: a MERL table or irregular samples. The data is shared (`Arc`)
+/// between clones.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Measured {
+    Table(TableBxdf),
+    Irregular(IrregularBxdf),
+}
+
+impl Measured {
+    /// Load measured data from a file, in `format` or the format its extension names.
+    pub fn load(path: &Path, format: Option<MeasuredFormat>, opts: MeasuredOptions) -> Result<Measured, MeasuredError> {
+        let format = match format.or_else(|| MeasuredFormat::from_path(path)) {
+            Some(f) => f,
+            None => {
+                return Err(MeasuredError::new(
+                    path.display().to_string(),
+                    "unknown measured-data format: name it with `format` (merl, cornell or csv) or use the \
+                     extension .binary, .brdf or .csv",
+                ));
+            }
+        };
+        Ok(match format {
+            MeasuredFormat::Merl => Measured::Table(TableBxdf::new(Arc::new(MerlTable::read(path)?), opts.interpolate)),
+            MeasuredFormat::Cornell => {
+                Measured::Irregular(IrregularBxdf::new(Arc::new(IrregularSamples::read_cornell(path)?)))
+            }
+            MeasuredFormat::AngleCsv => {
+                Measured::Irregular(IrregularBxdf::new(Arc::new(IrregularSamples::read_angle_csv(path)?)))
+            }
+        })
+    }
+}
+
+impl BxDF for Measured {
+    fn flags(&self) -> BxdfFlags {
+        BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
+    }
+    #[inline]
+    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
+        match self {
+            Measured::Table(t) => t.f(wo, wi, mode),
+            Measured::Irregular(t) => t.f(wo, wi, mode),
+        }
+    }
+    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+        match self {
+            Measured::Table(t) => t.sample_f(wo, uc, u, mode),
+            Measured::Irregular(t) => t.sample_f(wo, uc, u, mode),
+        }
+    }
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        match self {
+            Measured::Table(t) => t.pdf(wo, wi),
+            Measured::Irregular(t) => t.pdf(wo, wi),
+        }
+    }
+}
+
+/// Write `bytes` to `path` through a temporary file in the same folder, renamed into place.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), MeasuredError> {
+    let tmp = temp_sibling(path, "tmp");
+    let result = (|| {
+        let f = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+        write(&mut w)?;
+        let f = w.into_inner().map_err(|e| e.into_error())?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        MeasuredError::io(path, "cannot write", &e)
+    })
+}
+
+/// A hidden file name next to `path`, unique to this process.
+pub(crate) fn temp_sibling(path: &Path, tag: &str) -> PathBuf {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    dir.join(format!(".{name}.{}.{n}.{tag}", std::process::id()))
+}
+
+/// Read a whole file, refusing one larger than `limit` bytes (before allocating for it).
+pub(crate) fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, MeasuredError> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+    let meta = f.metadata().map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+    if meta.is_dir() {
+        return Err(MeasuredError::new(path.display().to_string(), "is a folder, not a file"));
+    }
+    if meta.len() > limit {
+        return Err(MeasuredError::new(
+            path.display().to_string(),
+            format!("{} bytes is more than a {what} can hold ({limit} bytes at most)", meta.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    f.take(limit + 1).read_to_end(&mut bytes).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+    if bytes.len() as u64 > limit {
+        return Err(MeasuredError::new(
+            path.display().to_string(),
+            format!("more than the {limit} bytes a {what} can hold"),
+        ));
+    }
+    Ok(bytes)
+}
