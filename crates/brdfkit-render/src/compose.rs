@@ -1,0 +1,318 @@
+//! Composite pictures: labelled grids of spheres, parameter sweeps over a material description,
+//! and the gallery of every model.
+
+use crate::Error;
+use crate::font;
+use crate::image::{Image, ToneMap};
+use crate::plot::Raster;
+use crate::scene::Light;
+use brdfkit::material::MaterialDesc;
+use brdfkit::{Bsdf, Rgb, Vec3};
+use serde_json::Value;
+
+/// Label colour and band background of labelled grids.
+const LABEL_INK: [u8; 3] = [235, 235, 235];
+const LABEL_BG: [u8; 3] = [24, 24, 24];
+
+/// The font scale for labels under cells `cell` pixels wide.
+pub fn label_scale(cell: usize) -> usize {
+    if cell >= 150 { 2 } else { 1 }
+}
+
+/// Height in pixels of the label band under each row of a labelled grid.
+pub fn label_band(cell: usize) -> usize {
+    font::line_height(label_scale(cell)) + 6
+}
+
+/// The layout of a grid picture: `cols` x `rows` cells, each `cell` pixels square, with
+/// `labels[i]` centred under cell i (row by row) and an optional title on top.
+#[derive(Clone, Debug)]
+pub struct GridLayout<'a> {
+    pub cols: usize,
+    pub rows: usize,
+    pub cell: usize,
+    pub labels: &'a [String],
+    pub title: Option<&'a str>,
+}
+
+/// Tone-map a rendered grid and insert a label band under each row (and the title band).
+pub fn labelled_grid(img: &Image, layout: &GridLayout, exposure: f64, tonemap: ToneMap) -> Raster {
+    let GridLayout { cols, rows, cell, labels, title } = *layout;
+    let src = Raster::from_image(img, exposure, tonemap);
+    let band = label_band(cell);
+    let scale = label_scale(cell);
+    let title_h = if title.is_some() { font::line_height(2) + 10 } else { 0 };
+    let mut out = Raster::new(cols * cell, title_h + rows * (cell + band), LABEL_BG);
+    if let Some(t) = title {
+        let t = font::fit_text(t, out.width.saturating_sub(8), 2);
+        let x = (out.width as i64 - font::text_width(&t, 2) as i64) / 2;
+        out.text(&t, x.max(4), 6, 2, LABEL_INK);
+    }
+    for r in 0..rows {
+        let mut strip = Raster::new(src.width, cell, [0, 0, 0]);
+        for y in 0..cell.min(src.height.saturating_sub(r * cell)) {
+            for x in 0..src.width {
+                strip.data[y * src.width + x] = src.get(x, r * cell + y);
+            }
+        }
+        let y0 = title_h + r * (cell + band);
+        out.blit(&strip, 0, y0);
+        for c in 0..cols {
+            if let Some(label) = labels.get(r * cols + c) {
+                let l = font::fit_text(label, cell.saturating_sub(4), scale);
+                let x = (c * cell) as i64 + (cell as i64 - font::text_width(&l, scale) as i64) / 2;
+                out.text(&l, x, (y0 + cell + 3) as i64, scale, LABEL_INK);
+            }
+        }
+    }
+    out
+}
+
+/// One `--vary FIELD=v1,v2,...` of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vary {
+    /// A dotted path into the material description, e.g. `distribution.alpha` or
+    /// `components[1].weight` (`components.1.weight` also works).
+    pub field: String,
+    pub values: Vec<Value>,
+}
+
+impl Vary {
+    /// Parse `FIELD=v1,v2,...`; each value is JSON (a number, `[r,g,b]`, `"text"`, `true`) or,
+    /// failing that, a bare string. Commas inside brackets or braces belong to the value.
+    pub fn parse(s: &str) -> Result<Vary, Error> {
+        let (field, list) = s
+            .split_once('=')
+            .ok_or_else(|| Error::new(format!("--vary '{s}' must be FIELD=v1,v2,... (for example exponent=10,100)")))?;
+        let field = field.trim();
+        if field.is_empty() {
+            return Err(Error::new(format!("--vary '{s}' has no field name before '='")));
+        }
+        let mut values = Vec::new();
+        let (mut depth, mut start) = (0i32, 0usize);
+        let bytes = list.as_bytes();
+        for i in 0..=bytes.len() {
+            let end = i == bytes.len();
+            if !end {
+                match bytes[i] {
+                    b'[' | b'{' => depth += 1,
+                    b']' | b'}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            if end || (bytes[i] == b',' && depth == 0) {
+                let item = list[start..i].trim();
+                if item.is_empty() {
+                    return Err(Error::new(format!("--vary {field}: empty value in '{list}'")));
+                }
+                values.push(serde_json::from_str(item).unwrap_or_else(|_| Value::String(item.to_string())));
+                start = i + 1;
+            }
+        }
+        if values.len() > 64 {
+            return Err(Error::new(format!("--vary {field}: at most 64 values, got {}", values.len())));
+        }
+        Ok(Vary { field: field.to_string(), values })
+    }
+
+    /// The last segment of the field path, for labels.
+    pub fn short_name(&self) -> &str {
+        self.field.rsplit(['.', '[']).next().unwrap_or(&self.field).trim_end_matches(']')
+    }
+}
+
+/// Split a dotted path with optional `[i]` indices into keys.
+fn path_keys(path: &str) -> Vec<String> {
+    path.replace('[', ".").replace(']', "").split('.').filter(|k| !k.is_empty()).map(str::to_string).collect()
+}
+
+/// Set the field at `path` of a JSON material description to `value`. Every intermediate key
+/// must exist; the last may be new (the schema then decides whether it is allowed).
+pub fn set_field(v: &mut Value, path: &str, value: Value) -> Result<(), Error> {
+    let keys = path_keys(path);
+    if keys.is_empty() {
+        return Err(Error::new(format!("'{path}' is not a field path")));
+    }
+    let mut cur = v;
+    for (i, k) in keys.iter().enumerate() {
+        let last = i + 1 == keys.len();
+        let so_far = keys[..=i].join(".");
+        cur = match cur {
+            Value::Object(m) => {
+                if last {
+                    m.insert(k.clone(), value);
+                    return Ok(());
+                }
+                m.get_mut(k).ok_or_else(|| Error::new(format!("the material has no field '{so_far}'")))?
+            }
+            Value::Array(a) => {
+                let idx: usize =
+                    k.parse().map_err(|_| Error::new(format!("'{so_far}': '{k}' is not an index of a list")))?;
+                let n = a.len();
+                let slot = a
+                    .get_mut(idx)
+                    .ok_or_else(|| Error::new(format!("'{so_far}': index {idx} is past the end ({n} items)")))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => return Err(Error::new(format!("'{so_far}': the material's value there is not an object or list"))),
+        };
+    }
+    unreachable!("the loop returns at the last key")
+}
+
+/// Compact text of a JSON value for labels.
+pub fn value_label(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Number(n) => n.to_string(),
+        other => other.to_string(),
+    }
+}
+
+/// One material of a sweep.
+#[derive(Clone, Debug)]
+pub struct SweepCell {
+    pub label: String,
+    pub desc: MaterialDesc,
+    pub bsdf: Bsdf,
+}
+
+/// The materials of a sweep, row by row, and the grid's shape.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub cells: Vec<SweepCell>,
+    pub cols: usize,
+    pub rows: usize,
+}
+
+/// The materials of a sweep: one `Vary` gives a row, two give a grid (columns from the first,
+/// rows from the second). Each variant is edited on the JSON description and validated by the
+/// one material schema (relative file paths resolved against `base_dir`).
+pub fn sweep_materials(base: &Value, varies: &[Vary], base_dir: Option<&std::path::Path>) -> Result<Sweep, Error> {
+    let (cols_v, rows_v) = match varies {
+        [a] => (a, None),
+        [a, b] => (a, Some(b)),
+        [] => return Err(Error::new("give at least one --vary FIELD=v1,v2,...")),
+        _ => return Err(Error::new("give at most two --vary options (columns and rows)")),
+    };
+    let rows_n = rows_v.map_or(1, |r| r.values.len());
+    let mut out = Vec::new();
+    for r in 0..rows_n {
+        for cv in &cols_v.values {
+            let mut v = base.clone();
+            set_field(&mut v, &cols_v.field, cv.clone())?;
+            let mut label = format!("{}={}", cols_v.short_name(), value_label(cv));
+            if let Some(rv) = rows_v {
+                set_field(&mut v, &rv.field, rv.values[r].clone())?;
+                label = format!("{label} {}={}", rv.short_name(), value_label(&rv.values[r]));
+            }
+            let desc = MaterialDesc::from_value(v).map_err(|e| Error::new(format!("{label}: {e}")))?;
+            let bsdf = desc.build_with_base(base_dir).map_err(|e| Error::new(format!("{label}: {e}")))?;
+            out.push(SweepCell { label, desc, bsdf });
+        }
+    }
+    Ok(Sweep { cells: out, cols: cols_v.values.len(), rows: rows_n })
+}
+
+/// Parse a light: `point:x,y,z:r,g,b` (a point light of that intensity) or `dir:x,y,z:r,g,b`
+/// (a directional light, x,y,z pointing towards the light, of that irradiance). One number may
+/// stand for a grey colour.
+pub fn parse_light(s: &str) -> Result<Light, Error> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let bad =
+        || Error::new(format!("light '{s}' must be point:x,y,z:r,g,b or dir:x,y,z:r,g,b (for example point:5,5,5:40)"));
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let pos = parse_numbers(parts[1], 3, s)?;
+    let col = parse_numbers(parts[2], 0, s)?;
+    let color = match col.as_slice() {
+        [v] => Rgb::splat(*v),
+        [r, g, b] => Rgb::new(*r, *g, *b),
+        _ => return Err(bad()),
+    };
+    if color.min_component() < 0.0 {
+        return Err(Error::new(format!("light '{s}': the colour must not be negative")));
+    }
+    let p = Vec3::new(pos[0], pos[1], pos[2]);
+    match parts[0] {
+        "point" => Ok(Light::Point { position: p, intensity: color }),
+        "dir" | "directional" => {
+            let d = brdfkit::geometry::try_normalize(p)
+                .ok_or_else(|| Error::new(format!("light '{s}': the direction has zero length")))?;
+            Ok(Light::Directional { direction: d, irradiance: color })
+        }
+        _ => Err(bad()),
+    }
+}
+
+/// Parse comma-separated finite numbers; `n` > 0 requires exactly that many.
+pub fn parse_numbers(text: &str, n: usize, whole: &str) -> Result<Vec<f64>, Error> {
+    let v: Result<Vec<f64>, _> = text.split(',').map(|p| p.trim().parse::<f64>()).collect();
+    let v = v.map_err(|_| Error::new(format!("'{whole}': '{text}' is not a list of numbers")))?;
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(Error::new(format!("'{whole}': '{text}' has a non-finite number")));
+    }
+    if n > 0 && v.len() != n {
+        return Err(Error::new(format!("'{whole}': '{text}' must be {n} numbers")));
+    }
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vary_parsing_keeps_bracketed_values() {
+        let v = Vary::parse("diffuse=[0.1,0.2,0.3],0.5,glass").unwrap();
+        assert_eq!(v.values.len(), 3);
+        assert_eq!(v.values[0], serde_json::json!([0.1, 0.2, 0.3]));
+        assert_eq!(v.values[2], Value::String("glass".into()));
+        assert_eq!(Vary::parse("distribution.alpha=0.1").unwrap().short_name(), "alpha");
+        assert!(Vary::parse("alpha").is_err());
+        assert!(Vary::parse("alpha=0.1,,0.2").is_err());
+    }
+
+    #[test]
+    fn fields_are_set_by_path_and_validated() {
+        let base: Value = serde_json::from_str(
+            r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"none"}}"#,
+        )
+        .unwrap();
+        let s = sweep_materials(&base, &[Vary::parse("distribution.alpha=0.05,0.5").unwrap()], None).unwrap();
+        assert_eq!((s.cols, s.rows, s.cells.len()), (2, 1, 2));
+        assert_eq!(s.cells[0].label, "alpha=0.05");
+        assert!(s.cells[1].desc.to_json().contains("0.5"));
+        let e = sweep_materials(&base, &[Vary::parse("distribution.alpha=-1").unwrap()], None).unwrap_err();
+        assert!(e.to_string().contains("distribution.alpha"), "{e}");
+        let e = sweep_materials(&base, &[Vary::parse("nothing.here=1").unwrap()], None).unwrap_err();
+        assert!(e.to_string().contains("no field 'nothing'"), "{e}");
+        let mix: Value =
+            serde_json::from_str(brdfkit::catalog::GALLERY.iter().find(|g| g.0 == "plastic-mix").unwrap().1).unwrap();
+        let s = sweep_materials(&mix, &[Vary::parse("components[1].weight=0.1,0.6").unwrap()], None).unwrap();
+        assert!(s.cells[1].desc.to_json().contains("0.6"));
+    }
+
+    #[test]
+    fn lights_parse() {
+        assert_eq!(
+            parse_light("point:1,2,3:4").unwrap(),
+            Light::Point { position: Vec3::new(1.0, 2.0, 3.0), intensity: Rgb::splat(4.0) }
+        );
+        match parse_light("dir:0,0,2:1,0.5,0").unwrap() {
+            Light::Directional { direction, irradiance } => {
+                assert_eq!(direction, Vec3::Z);
+                assert_eq!(irradiance, Rgb::new(1.0, 0.5, 0.0));
+            }
+            l => panic!("{l:?}"),
+        }
+        for bad in ["point:1,2:3", "spot:1,2,3:1", "point:1,2,3:-1", "dir:0,0,0:1", "point:1,2,nan:1"] {
+            assert!(parse_light(bad).is_err(), "{bad}");
+        }
+    }
+}
