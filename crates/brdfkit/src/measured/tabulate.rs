@@ -393,10 +393,22 @@ pub fn read_samples(
     if meta.is_dir() {
         return Err(MeasuredError::new(name, "is a folder, not a sample file"));
     }
+    read_samples_from(&mut f, meta.len(), path, tab, progress)
+}
+
+/// Feed samples from a reader of `len` bytes (CSV or binary) to `tab`; `path` names the input.
+pub fn read_samples_from(
+    f: &mut dyn Read,
+    len: u64,
+    path: &Path,
+    tab: &mut SampleTabulator,
+    progress: &mut dyn FnMut(u64),
+) -> Result<(), MeasuredError> {
+    let name = path.display().to_string();
     let mut head = Vec::with_capacity(8);
-    (&mut f).take(8).read_to_end(&mut head).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+    f.take(8).read_to_end(&mut head).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
     if head.as_slice() == SAMPLES_MAGIC {
-        let body = meta.len().saturating_sub(8);
+        let body = len.saturating_sub(8);
         if body % RECORD_BYTES as u64 != 0 {
             return Err(MeasuredError::new(
                 name,
@@ -406,9 +418,9 @@ pub fn read_samples(
                 ),
             ));
         }
-        read_binary(&mut f, path, tab, progress)
+        read_binary(f, len, path, tab, progress)
     } else {
-        read_csv(head, &mut f, path, tab, progress)
+        read_csv(head, f, len, path, tab, progress)
     }
 }
 
@@ -427,11 +439,12 @@ fn read_full(f: &mut dyn Read, buf: &mut [u8]) -> std::io::Result<usize> {
 
 fn read_binary(
     f: &mut dyn Read,
+    len: u64,
     path: &Path,
     tab: &mut SampleTabulator,
     progress: &mut dyn FnMut(u64),
 ) -> Result<(), MeasuredError> {
-    let per_block = BLOCK_BYTES / RECORD_BYTES;
+    let per_block = (BLOCK_BYTES / RECORD_BYTES).min((len / RECORD_BYTES as u64) as usize + 1);
     let mut buf = vec![0u8; per_block * RECORD_BYTES];
     let mut done = 8u64;
     let mut first = 1u64;
@@ -493,13 +506,14 @@ fn parse_csv_line(line: &str) -> Result<Option<RawSample>, String> {
 fn read_csv(
     head: Vec<u8>,
     f: &mut dyn Read,
+    len: u64,
     path: &Path,
     tab: &mut SampleTabulator,
     progress: &mut dyn FnMut(u64),
 ) -> Result<(), MeasuredError> {
     let name = path.display().to_string();
     let mut pending = head;
-    let mut buf = vec![0u8; BLOCK_BYTES];
+    let mut buf = vec![0u8; BLOCK_BYTES.min(len as usize + 1)];
     let mut done = pending.len() as u64;
     let mut line_no = 1u64; // number of the first line in `pending`
     let mut first_data = true;
