@@ -110,14 +110,7 @@ impl BxDF for Lafortune {
             let s = &shapes[i - 1];
             Frame::from_normal(s.axis).to_world(sample_cosine_power(u, s.exponent))
         };
-        if wi.z <= 0.0 {
-            return None;
-        }
-        let pdf = self.pdf(wo, wi);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        Some(BsdfSample { wi, f: self.f(wo, wi, mode), pdf, flags: self.flags(), eta: 1.0 })
+        super::reflection_sample(self, wo, wi, mode)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {

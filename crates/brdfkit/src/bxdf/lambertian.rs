@@ -34,12 +34,7 @@ impl BxDF for Lambertian {
         if wo.z <= 0.0 {
             return None;
         }
-        let wi = sample_cosine_hemisphere(u);
-        let pdf = cosine_hemisphere_pdf(wi.z);
-        if pdf <= 0.0 {
-            return None;
-        }
-        Some(BsdfSample { wi, f: self.f(wo, wi, mode), pdf, flags: BxdfFlags::DIFFUSE_REFLECTION, eta: 1.0 })
+        super::reflection_sample(self, wo, sample_cosine_hemisphere(u), mode)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {

@@ -218,6 +218,26 @@ pub(crate) fn finite_or_zero(c: Rgb) -> Rgb {
     c.map(|v| if v.is_finite() { v } else { 0.0 })
 }
 
+/// The sample of a reflection model whose lobes are combined in `pdf`: wi must be above the
+/// surface and have a positive density; f and pdf come from the model itself, so that they agree
+/// with `f` and `pdf` by construction.
+#[inline]
+pub(crate) fn reflection_sample<B: BxDF + ?Sized>(
+    b: &B,
+    wo: Vec3,
+    wi: Vec3,
+    mode: TransportMode,
+) -> Option<BsdfSample> {
+    if wi.z <= 0.0 {
+        return None;
+    }
+    let pdf = b.pdf(wo, wi);
+    if !(pdf > 0.0) {
+        return None;
+    }
+    Some(BsdfSample { wi, f: b.f(wo, wi, mode), pdf, flags: b.flags(), eta: 1.0 })
+}
+
 /// Any reflection model of brdfkit.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Bxdf {
