@@ -30,6 +30,16 @@ enum Command {
     Bench(cmd::bench::Args),
     /// List the models, their parameters and ranges, and the presets
     List(cmd::list::Args),
+    /// Render a sphere of the material under the studio, an environment map or lights
+    Render(cmd::render::Args),
+    /// A labelled row or grid of spheres with one or two fields of the material varied
+    Sweep(cmd::sweep::Args),
+    /// Polar plot of the lobe in the plane of incidence (SVG or PNG)
+    Plot(cmd::plot::Args),
+    /// The theta_h x theta_d slice of the BRDF at a fixed phi_d, as an image
+    Slice(cmd::slice::Args),
+    /// Every model of the built-in gallery on spheres under the studio environment, one PNG
+    Gallery(cmd::gallery::Args),
     /// Turn a material or raw measurements into a MERL table (.binary)
     Tabulate(cmd::tabulate::Args),
     /// Generate MERL tables of randomised analytic materials, with a manifest
@@ -54,6 +64,11 @@ fn main() {
         Command::Check(a) => cmd::check::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::List(a) => cmd::list::run(a),
+        Command::Render(a) => cmd::render::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
+        Command::Plot(a) => cmd::plot::run(a),
+        Command::Slice(a) => cmd::slice::run(a),
+        Command::Gallery(a) => cmd::gallery::run(a),
         Command::Tabulate(a) => cmd::tabulate::run(a),
         Command::Synth(a) => cmd::synth::run(a),
     };

@@ -2,13 +2,17 @@
 //! and the gallery of every model.
 
 use crate::Error;
+use crate::env::EnvMap;
 use crate::font;
 use crate::image::{Image, ToneMap};
 use crate::plot::Raster;
-use crate::scene::Light;
+use crate::render::{Settings, render, tile_count};
+use crate::scene::{Camera, Light, Scene};
 use brdfkit::material::MaterialDesc;
 use brdfkit::{Bsdf, Rgb, Vec3};
 use serde_json::Value;
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
 
 /// Label colour and band background of labelled grids.
 const LABEL_INK: [u8; 3] = [235, 235, 235];
@@ -19,9 +23,31 @@ pub fn label_scale(cell: usize) -> usize {
     if cell >= 150 { 2 } else { 1 }
 }
 
-/// Height in pixels of the label band under each row of a labelled grid.
-pub fn label_band(cell: usize) -> usize {
-    font::line_height(label_scale(cell)) + 6
+/// Split a label into at most two lines that fit `max_w` pixels at `scale`, breaking after a
+/// '-', ' ', '.' or ',' where possible; a second line that is still too long is shortened.
+pub fn wrap_label(text: &str, max_w: usize, scale: usize) -> Vec<String> {
+    if font::text_width(text, scale) <= max_w {
+        return vec![text.to_string()];
+    }
+    let chars: Vec<char> = text.chars().collect();
+    let fits = max_w.div_ceil(scale).div_ceil(font::ADVANCE).max(1);
+    let mut cut = None;
+    for (i, c) in chars.iter().enumerate().take(fits.min(chars.len())) {
+        if matches!(c, '-' | ' ' | '.' | ',')
+            && font::text_width(&chars[..=i].iter().collect::<String>(), scale) <= max_w
+        {
+            cut = Some(i + 1);
+        }
+    }
+    let cut = cut.unwrap_or_else(|| {
+        (1..chars.len())
+            .rev()
+            .find(|&i| font::text_width(&chars[..i].iter().collect::<String>(), scale) <= max_w)
+            .unwrap_or(1)
+    });
+    let first: String = chars[..cut].iter().collect::<String>().trim_end().to_string();
+    let rest: String = chars[cut..].iter().collect::<String>().trim_start().to_string();
+    vec![first, font::fit_text(&rest, max_w, scale)]
 }
 
 /// The layout of a grid picture: `cols` x `rows` cells, each `cell` pixels square, with
@@ -39,8 +65,11 @@ pub struct GridLayout<'a> {
 pub fn labelled_grid(img: &Image, layout: &GridLayout, exposure: f64, tonemap: ToneMap) -> Raster {
     let GridLayout { cols, rows, cell, labels, title } = *layout;
     let src = Raster::from_image(img, exposure, tonemap);
-    let band = label_band(cell);
     let scale = label_scale(cell);
+    let wrapped: Vec<Vec<String>> = labels.iter().map(|l| wrap_label(l, cell.saturating_sub(6), scale)).collect();
+    let lines = wrapped.iter().map(Vec::len).max().unwrap_or(1);
+    let line_h = font::line_height(scale);
+    let band = lines * line_h + 6;
     let title_h = if title.is_some() { font::line_height(2) + 10 } else { 0 };
     let mut out = Raster::new(cols * cell, title_h + rows * (cell + band), LABEL_BG);
     if let Some(t) = title {
@@ -58,14 +87,59 @@ pub fn labelled_grid(img: &Image, layout: &GridLayout, exposure: f64, tonemap: T
         let y0 = title_h + r * (cell + band);
         out.blit(&strip, 0, y0);
         for c in 0..cols {
-            if let Some(label) = labels.get(r * cols + c) {
-                let l = font::fit_text(label, cell.saturating_sub(4), scale);
-                let x = (c * cell) as i64 + (cell as i64 - font::text_width(&l, scale) as i64) / 2;
-                out.text(&l, x, (y0 + cell + 3) as i64, scale, LABEL_INK);
+            if let Some(label) = wrapped.get(r * cols + c) {
+                for (k, l) in label.iter().enumerate() {
+                    let x = (c * cell) as i64 + (cell as i64 - font::text_width(l, scale) as i64) / 2;
+                    out.text(l, x, (y0 + cell + 3 + k * line_h) as i64, scale, LABEL_INK);
+                }
             }
         }
     }
     out
+}
+
+/// The lighting that the cells of a grid share.
+#[derive(Clone, Debug, Default)]
+pub struct CellLighting {
+    pub env: Option<Arc<EnvMap>>,
+    pub lights: Vec<Light>,
+    pub ambient: Rgb,
+    pub show_background: bool,
+}
+
+/// Vertical field of view of a cell's camera, in degrees: a little wider than the default
+/// view's, so that the unit sphere fills most of the cell with a margin.
+pub const CELL_FOV: f64 = 34.0;
+
+/// Tiles (as counted by a render's progress) of `n` cells of `cell` pixels.
+pub fn cells_tile_count(n: usize, cell: usize) -> usize {
+    n * tile_count(cell, cell)
+}
+
+/// Render each material alone on the unit sphere at the origin, seen from (0, 0, 4), into the
+/// cells of a grid `cols` wide (row by row), so that the spheres look as `brdfkit render` shows
+/// them and do not light each other. Every cell uses the same seed.
+pub fn render_cells(
+    bsdfs: &[Bsdf],
+    cols: usize,
+    cell: usize,
+    lighting: &CellLighting,
+    settings: &Settings,
+    progress: Option<&AtomicUsize>,
+) -> Result<Image, Error> {
+    let cols = cols.clamp(1, bsdfs.len().max(1));
+    let rows = bsdfs.len().div_ceil(cols);
+    let mut out = Image::new(cols * cell, rows * cell);
+    for (i, b) in bsdfs.iter().enumerate() {
+        let mut scene = Scene::single(b.clone(), lighting.env.clone(), cell, cell);
+        scene.camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, CELL_FOV, cell, cell);
+        scene.lights = lighting.lights.clone();
+        scene.ambient = lighting.ambient;
+        scene.show_background = lighting.show_background;
+        let img = render(&scene, settings, progress)?.image;
+        out.blit(&img, (i % cols) * cell, (i / cols) * cell);
+    }
+    Ok(out)
 }
 
 /// One `--vary FIELD=v1,v2,...` of a sweep.

@@ -10,8 +10,10 @@
 //! wrapping around, and row j at v = j / (H - 1), the first and last rows on the poles.
 //!
 //! Sampling draws one of the W x (H - 1) cells between pixel centres with probability
-//! proportional to its mean corner luminance times the solid angle of the cell, from an alias
-//! table (Walker 1977; Vose 1991), then a point uniformly in (u, v) within the cell.
+//! proportional to its mean corner luminance times the solid angle of the cell, then a point
+//! uniformly in (u, v) within the cell: a row from an alias table over the rows, then a cell from
+//! that row's alias table (Walker 1977; Vose 1991), so that the tables of the bright rows, where
+//! most samples go, stay in cache.
 
 use crate::Error;
 use crate::image::Image;
@@ -19,17 +21,28 @@ use brdfkit::{Rgb, Vec2, Vec3};
 use std::f64::consts::PI;
 use std::path::Path;
 
+/// One pixel of the map, with the sampling density of the cell whose top-left corner it is
+/// (stored together: a lookup reads both from the same cache line).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(16))]
+struct Texel {
+    rgb: [f32; 3],
+    /// Density in (u, v) of the cell spanning this texel and the next one right and down
+    /// (integrating to 1 over the unit square); 0 on the last row.
+    pdf: f32,
+}
+
 /// A latitude-longitude environment map with its sampling distribution.
 #[derive(Clone, Debug)]
 pub struct EnvMap {
     width: usize,
     height: usize,
-    /// Pixels in f32, row-major, with one extra column (a copy of column 0) for wrapping.
-    texels: Vec<[f32; 3]>,
-    /// Alias table over the W x (H - 1) cells: acceptance probability and alias.
-    alias: Vec<(f32, u32)>,
-    /// Density in (u, v) of each cell (integrates to 1 over the unit square).
-    cell_pdf: Vec<f32>,
+    /// Pixels, row-major, with one extra column (a copy of column 0) for wrapping.
+    texels: Vec<Texel>,
+    /// Alias table over the H - 1 rows of cells: acceptance probability and alias.
+    rows: Vec<(f32, u32)>,
+    /// One alias table over the W cells of each row, row after row.
+    cols: Vec<(f32, u32)>,
     name: String,
 }
 
@@ -37,6 +50,18 @@ pub struct EnvMap {
 #[inline]
 fn lum(c: [f32; 3]) -> f64 {
     0.2126 * c[0] as f64 + 0.7152 * c[1] as f64 + 0.0722 * c[2] as f64
+}
+
+/// Pick an entry of an alias table with `u` in [0, 1); returns it and `u` remapped to [0, 1).
+#[inline]
+fn alias_pick(table: &[(f32, u32)], u: f64) -> (usize, f64) {
+    let n = table.len();
+    let s = u * n as f64;
+    let idx = (s as usize).min(n - 1);
+    let frac = s - idx as f64;
+    let (p, a) = table[idx];
+    let p = p as f64;
+    if frac < p { (idx, frac / p) } else { (a as usize, ((frac - p) / (1.0 - p)).clamp(0.0, 1.0)) }
 }
 
 impl EnvMap {
@@ -64,32 +89,43 @@ impl EnvMap {
         let stride = w + 1;
         let mut texels = Vec::with_capacity(stride * h);
         for y in 0..h {
-            texels.extend_from_slice(&image.data[y * w..(y + 1) * w]);
-            texels.push(image.data[y * w]);
+            let row = &image.data[y * w..(y + 1) * w];
+            texels.extend(row.iter().map(|&rgb| Texel { rgb, pdf: 0.0 }));
+            texels.push(Texel { rgb: row[0], pdf: 0.0 });
         }
-        // Cell (i, j) spans columns i..i+1 (wrapping) and rows j..j+1 of pixel centres.
-        let rows = h - 1;
-        let mut weights = vec![0.0f64; w * rows];
-        for j in 0..rows {
-            let (c0, c1) = ((PI * j as f64 / rows as f64).cos(), (PI * (j + 1) as f64 / rows as f64).cos());
+        // Cell (i, j) spans columns i..i+1 (wrapping) and rows j..j+1 of pixel centres; its
+        // weight is its mean corner luminance times its solid angle (up to 2 pi / W).
+        let nrows = h - 1;
+        let mut weights = vec![0.0f64; w * nrows];
+        let mut row_sums = vec![0.0f64; nrows];
+        for j in 0..nrows {
+            let (c0, c1) = ((PI * j as f64 / nrows as f64).cos(), (PI * (j + 1) as f64 / nrows as f64).cos());
             let solid = c0 - c1;
             for i in 0..w {
-                let l = lum(texels[j * stride + i])
-                    + lum(texels[j * stride + i + 1])
-                    + lum(texels[(j + 1) * stride + i])
-                    + lum(texels[(j + 1) * stride + i + 1]);
+                let l = lum(texels[j * stride + i].rgb)
+                    + lum(texels[j * stride + i + 1].rgb)
+                    + lum(texels[(j + 1) * stride + i].rgb)
+                    + lum(texels[(j + 1) * stride + i + 1].rgb);
                 weights[j * w + i] = 0.25 * l * solid;
             }
+            row_sums[j] = weights[j * w..(j + 1) * w].iter().sum();
         }
-        let total: f64 = weights.iter().sum();
+        let total: f64 = row_sums.iter().sum();
         if !(total > 0.0) {
             return Err(Error::new(format!("environment '{name}' is black everywhere")));
         }
-        let n = weights.len();
-        let cell_area = 1.0 / n as f64;
-        let cell_pdf = weights.iter().map(|wt| (wt / total / cell_area) as f32).collect();
-        let alias = build_alias(&weights);
-        Ok(EnvMap { width: w, height: h, texels, alias, cell_pdf, name: name.to_string() })
+        let n = weights.len() as f64;
+        for j in 0..nrows {
+            for i in 0..w {
+                texels[j * stride + i].pdf = (weights[j * w + i] / total * n) as f32;
+            }
+        }
+        let rows = build_alias(&row_sums);
+        let mut cols = Vec::with_capacity(w * nrows);
+        for j in 0..nrows {
+            cols.extend(build_alias(&weights[j * w..(j + 1) * w]));
+        }
+        Ok(EnvMap { width: w, height: h, texels, rows, cols, name: name.to_string() })
     }
 
     /// Read a lat-long OpenEXR file.
@@ -143,6 +179,36 @@ impl EnvMap {
         Vec3::new(st * sp, ct, -st * cp)
     }
 
+    /// The bilinear interpolation in cell (`i`, `j`) at fractions (`fx`, `fy`), and the cell's
+    /// density in (u, v).
+    #[inline]
+    fn bilerp(&self, i: usize, j: usize, fx: f32, fy: f32) -> (Rgb, f64) {
+        let stride = self.width + 1;
+        let k = j * stride + i;
+        let (a, b, c, e) =
+            (&self.texels[k], &self.texels[k + 1], &self.texels[k + stride], &self.texels[k + stride + 1]);
+        let out: [f64; 3] = std::array::from_fn(|ch| {
+            let top = a.rgb[ch] + (b.rgb[ch] - a.rgb[ch]) * fx;
+            let bot = c.rgb[ch] + (e.rgb[ch] - c.rgb[ch]) * fx;
+            (top + (bot - top) * fy) as f64
+        });
+        (Rgb(out), a.pdf as f64)
+    }
+
+    /// The cell containing (u, v) and the fractions within it.
+    #[inline]
+    fn locate(&self, u: f64, v: f64) -> (usize, usize, f32, f32) {
+        let w = self.width;
+        let mut x = u * w as f64 - 0.5;
+        if x < 0.0 {
+            x += w as f64;
+        }
+        let y = v * (self.height - 1) as f64;
+        let i = (x as usize).min(w - 1);
+        let j = (y as usize).min(self.height - 2);
+        (i, j, (x - i as f64).clamp(0.0, 1.0) as f32, (y - j as f64).clamp(0.0, 1.0) as f32)
+    }
+
     /// Radiance arriving from world direction `d` (unit), looked up bilinearly.
     #[inline]
     pub fn eval(&self, d: Vec3) -> Rgb {
@@ -153,84 +219,53 @@ impl EnvMap {
     /// Bilinear lookup at texture coordinates.
     #[inline]
     pub fn lookup(&self, u: f64, v: f64) -> Rgb {
-        let w = self.width;
-        let stride = w + 1;
-        let mut x = u * w as f64 - 0.5;
-        if x < 0.0 {
-            x += w as f64;
-        }
-        let y = v * (self.height - 1) as f64;
-        let xi = (x as usize).min(w - 1);
-        let yi = (y as usize).min(self.height - 2);
-        let (fx, fy) = ((x - xi as f64).clamp(0.0, 1.0) as f32, (y - yi as f64).clamp(0.0, 1.0) as f32);
-        let t = &self.texels[yi * stride + xi..];
-        let (a, b, c, e) = (t[0], t[1], t[stride], t[stride + 1]);
-        let mut out = [0.0; 3];
-        for k in 0..3 {
-            let top = a[k] + (b[k] - a[k]) * fx;
-            let bot = c[k] + (e[k] - c[k]) * fx;
-            out[k] = (top + (bot - top) * fy) as f64;
-        }
-        Rgb(out)
+        let (i, j, fx, fy) = self.locate(u, v);
+        self.bilerp(i, j, fx, fy).0
     }
 
-    /// Index of the sampling cell containing (u, v).
+    /// Radiance from direction `d` (unit) and the solid-angle density with which `sample`
+    /// returns it, together (one coordinate conversion, one memory access).
     #[inline]
-    fn cell(&self, u: f64, v: f64) -> usize {
-        let w = self.width;
-        let mut x = u * w as f64 - 0.5;
-        if x < 0.0 {
-            x += w as f64;
-        }
-        let rows = self.height - 1;
-        let i = (x as usize).min(w - 1);
-        let j = ((v * rows as f64) as usize).min(rows - 1);
-        j * w + i
+    pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f64) {
+        let (u, v) = EnvMap::direction_to_uv(d);
+        let (i, j, fx, fy) = self.locate(u, v);
+        let (l, p) = self.bilerp(i, j, fx, fy);
+        let sin_t = (1.0 - d.y * d.y).max(0.0).sqrt();
+        (l, if sin_t > 0.0 { p / (2.0 * PI * PI * sin_t) } else { 0.0 })
     }
 
     /// Solid-angle density with which `sample` returns direction `d` (unit).
     #[inline]
     pub fn pdf(&self, d: Vec3) -> f64 {
-        let (u, v) = EnvMap::direction_to_uv(d);
-        let sin_t = (1.0 - d.y * d.y).max(0.0).sqrt();
-        if sin_t == 0.0 {
-            return 0.0;
-        }
-        self.cell_pdf[self.cell(u, v)] as f64 / (2.0 * PI * PI * sin_t)
+        self.eval_pdf(d).1
     }
 
     /// Sample a direction with density roughly proportional to the luminance arriving from it.
     /// Returns the direction, its radiance and its solid-angle density.
     #[inline]
     pub fn sample(&self, u: Vec2) -> Option<(Vec3, Rgb, f64)> {
-        let n = self.alias.len();
-        let s = u.x * n as f64;
-        let idx = (s as usize).min(n - 1);
-        let frac = s - idx as f64;
-        let (p, a) = self.alias[idx];
-        let (cell, r) = if frac < p as f64 {
-            (idx, frac / p as f64)
-        } else {
-            (a as usize, ((frac - p as f64) / (1.0 - p as f64)).clamp(0.0, 1.0))
-        };
         let w = self.width;
-        let rows = self.height - 1;
-        let (i, j) = (cell % w, cell / w);
-        let mut uu = (i as f64 + 0.5 + r) / w as f64;
+        let nrows = self.height - 1;
+        let (j, r) = alias_pick(&self.rows, u.x);
+        let (i, fx) = alias_pick(&self.cols[j * w..(j + 1) * w], r);
+        let fy = u.y;
+        let mut uu = (i as f64 + 0.5 + fx) / w as f64;
         if uu >= 1.0 {
             uu -= 1.0;
         }
-        let vv = (j as f64 + u.y) / rows as f64;
-        let d = EnvMap::uv_to_direction(uu, vv);
-        let sin_t = (vv * PI).sin();
-        if !(sin_t > 0.0) {
+        let vv = (j as f64 + fy) / nrows as f64;
+        let (st, ct) = (vv * PI).sin_cos();
+        let (sp, cp) = (uu * 2.0 * PI).sin_cos();
+        if !(st > 0.0) {
             return None;
         }
-        let pdf = self.cell_pdf[cell] as f64 / (2.0 * PI * PI * sin_t);
+        let d = Vec3::new(st * sp, ct, -st * cp);
+        let (l, p) = self.bilerp(i, j, fx as f32, fy as f32);
+        let pdf = p / (2.0 * PI * PI * st);
         if !(pdf > 0.0) {
             return None;
         }
-        Some((d, self.lookup(uu, vv), pdf))
+        Some((d, l, pdf))
     }
 }
 
@@ -238,6 +273,10 @@ impl EnvMap {
 fn build_alias(weights: &[f64]) -> Vec<(f32, u32)> {
     let n = weights.len();
     let total: f64 = weights.iter().sum();
+    if !(total > 0.0) {
+        // Never selected; any valid table will do.
+        return (0..n).map(|i| (1.0, i as u32)).collect();
+    }
     let mut scaled: Vec<f64> = weights.iter().map(|w| w / total * n as f64).collect();
     let mut table = vec![(1.0f32, 0u32); n];
     let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| scaled[i] < 1.0);

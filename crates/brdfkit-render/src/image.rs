@@ -125,7 +125,6 @@ impl Image {
         let mut buf = std::io::Cursor::new(Vec::new());
         exr::image::Image::from_layer(layer)
             .write()
-            .non_parallel()
             .to_buffered(&mut buf)
             .map_err(|e| Error::new(format!("cannot encode EXR: {}", exr_reason(&e))))?;
         Ok(buf.into_inner())

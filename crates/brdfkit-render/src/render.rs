@@ -254,8 +254,8 @@ fn li_path(scene: &Scene, o: Vec3, d: Vec3, max_depth: usize, sampler: &mut Samp
             if depth == 0 {
                 l += background(scene, d);
             } else if let Some(env) = &scene.env {
-                let le = env.eval(d);
-                let w = if prev_delta { 1.0 } else { power_heuristic(1.0, prev_pdf, 1.0, env.pdf(d)) };
+                let (le, pdf_l) = env.eval_pdf(d);
+                let w = if prev_delta { 1.0 } else { power_heuristic(1.0, prev_pdf, 1.0, pdf_l) };
                 l += beta * le * w;
             }
             break;

@@ -3,6 +3,7 @@
 
 use crate::env::EnvMap;
 use brdfkit::{Bsdf, Frame, Rgb, Vec3};
+use std::sync::Arc;
 
 /// A pinhole camera with a box pixel filter.
 #[derive(Clone, Copy, Debug)]
@@ -97,14 +98,15 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Ambient intensity Ia of local shading (multiplied by each material's `ambient()`).
     pub ambient: Rgb,
-    pub env: Option<EnvMap>,
+    /// The environment, shared (several scenes may light their spheres with one map).
+    pub env: Option<Arc<EnvMap>>,
     /// Whether camera rays that miss every sphere see the environment (else black).
     pub show_background: bool,
 }
 
 impl Scene {
     /// The default scene: a unit sphere at the origin seen by `Camera::default_view`.
-    pub fn single(material: Bsdf, env: Option<EnvMap>, width: usize, height: usize) -> Scene {
+    pub fn single(material: Bsdf, env: Option<Arc<EnvMap>>, width: usize, height: usize) -> Scene {
         Scene {
             camera: Camera::default_view(width, height),
             spheres: vec![Sphere { center: Vec3::ZERO, radius: 1.0, material: 0 }],
@@ -119,7 +121,7 @@ impl Scene {
     /// A grid of unit spheres, `cols` across, in the plane z = 0, filled row by row from the top
     /// left, each `cell` pixels square in the image. The camera looks down -Z from far away
     /// (a narrow field of view), so that every sphere is seen nearly head-on.
-    pub fn grid(materials: Vec<Bsdf>, cols: usize, cell: usize, env: Option<EnvMap>) -> Scene {
+    pub fn grid(materials: Vec<Bsdf>, cols: usize, cell: usize, env: Option<Arc<EnvMap>>) -> Scene {
         let n = materials.len().max(1);
         let cols = cols.clamp(1, n);
         let rows = n.div_ceil(cols);
@@ -190,7 +192,27 @@ impl Scene {
     /// unit `d` up to distance `t_max`.
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, t_max: f64, skip: Option<usize>) -> bool {
-        self.intersect(o, d, t_max, skip).is_some()
+        self.spheres.iter().enumerate().any(|(i, s)| {
+            let oc = o - s.center;
+            let b = oc.dot(d);
+            if Some(i) == skip {
+                // Leaving the surface: blocked only when heading inwards, by the far side.
+                return b < 0.0 && -2.0 * b < t_max;
+            }
+            let c = oc.length_squared() - s.radius * s.radius;
+            if c > 0.0 && b > 0.0 {
+                // Outside and moving away.
+                return false;
+            }
+            let perp = oc - d * b;
+            let disc = s.radius * s.radius - perp.length_squared();
+            if disc < 0.0 {
+                return false;
+            }
+            let sq = disc.sqrt();
+            let (t0, t1) = (-b - sq, -b + sq);
+            (t0 > 1e-9 && t0 < t_max) || (t0 <= 1e-9 && t1 > 1e-9 && t1 < t_max)
+        })
     }
 }
 
@@ -201,8 +223,14 @@ pub const GRID_SPACING: f64 = 2.4;
 /// circles of latitude about the world Y axis (the direction of `alpha_x` of anisotropic models).
 #[inline]
 pub fn sphere_frame(normal: Vec3) -> Frame {
-    let t = Vec3::Y.cross(normal);
-    if t.length_squared() > 1e-12 { Frame::from_normal_tangent(normal, t) } else { Frame::from_normal(normal) }
+    // Y x n = (n.z, 0, -n.x), already orthogonal to n.
+    let len2 = normal.z * normal.z + normal.x * normal.x;
+    if len2 > 1e-12 {
+        let s = Vec3::new(normal.z, 0.0, -normal.x) / len2.sqrt();
+        Frame { s, t: normal.cross(s), n: normal }
+    } else {
+        Frame::from_normal(normal)
+    }
 }
 
 #[cfg(test)]

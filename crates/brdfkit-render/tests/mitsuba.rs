@@ -35,7 +35,7 @@ fn read_reference(path: &Path) -> (Image, Image) {
     let layer = &img.layer_data;
     let (w, h) = (layer.size.width(), layer.size.height());
     let chan = |name: &str| -> Vec<f32> {
-        let c = layer.channel_data.list.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("channel {name}"));
+        let c = layer.channel_data.list.iter().find(|c| c.name == *name).unwrap_or_else(|| panic!("channel {name}"));
         c.sample_data.values_as_f32().collect()
     };
     let (r, g, b) = (chan("R"), chan("G"), chan("B"));
@@ -87,7 +87,7 @@ fn compare(name: &str, spp: usize) -> Agreement {
     let bsdf = desc.build().unwrap();
     let res = m["resolution"].as_u64().unwrap() as usize;
     let depth = scene_meta["max_depth"].as_u64().unwrap() as usize;
-    let scene = Scene::single(bsdf, Some(grace()), res, res);
+    let scene = Scene::single(bsdf, Some(std::sync::Arc::new(grace())), res, res);
     let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 7 };
     let out = render(&scene, &settings, None).unwrap();
     if let Ok(dir) = std::env::var("BRDFKIT_DUMP") {

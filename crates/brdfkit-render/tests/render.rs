@@ -4,6 +4,7 @@
 use brdfkit::material::MaterialDesc;
 use brdfkit::{Bsdf, Rgb, Vec3};
 use brdfkit_render::{EnvMap, Integrator, Light, Scene, Settings, render};
+use std::sync::Arc;
 
 fn bsdf(json: &str) -> Bsdf {
     MaterialDesc::from_json_str(json).unwrap().build().unwrap()
@@ -30,7 +31,7 @@ fn white_furnace_through_the_whole_renderer() {
     for integrator in [Integrator::Direct, Integrator::Path] {
         let scene = Scene::single(
             bsdf(r#"{"type":"lambertian","reflectance":[0.8,0.5,0.2]}"#),
-            Some(EnvMap::constant(Rgb::ONE)),
+            Some(Arc::new(EnvMap::constant(Rgb::ONE))),
             48,
             48,
         );
@@ -145,7 +146,7 @@ fn local_shading_matches_the_closed_form() {
 fn same_seed_same_image_on_one_and_two_threads() {
     let scene = Scene::single(
         bsdf(r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#),
-        Some(EnvMap::studio(64)),
+        Some(Arc::new(EnvMap::studio(64))),
         40,
         33,
     );

@@ -29,6 +29,9 @@ pub struct Args {
     /// Transport mode (importance gives the energy-conservation albedo of transmissive models)
     #[arg(long, value_enum, default_value_t = crate::cmd::eval::Mode::Radiance)]
     mode: crate::cmd::eval::Mode,
+    /// Also plot rho against theta_o to this file (.svg or .png)
+    #[arg(long, value_name = "FILE")]
+    plot: Option<std::path::PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -52,6 +55,9 @@ pub fn run(a: Args) -> Result<()> {
             (t, m, e)
         })
         .collect();
+    if let Some(p) = &a.plot {
+        crate::cmd::plot::albedo_plot(&rows, &format!("rho(theta_o) of {}", a.material), p)?;
+    }
     let mut out = common::stdout();
     if a.csv {
         writeln!(out, "theta_o_deg,r,g,b,stderr_r,stderr_g,stderr_b")?;

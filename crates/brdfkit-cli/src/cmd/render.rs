@@ -1,0 +1,241 @@
+//! `brdfkit render MATERIAL --out F`: a sphere under the studio, an environment map or lights,
+//! written as EXR (linear) or PNG (sRGB). Also the options and helpers that `sweep` and
+//! `gallery` share.
+
+use crate::common;
+use anyhow::{Result, anyhow};
+use brdfkit::Rgb;
+use brdfkit_render::compose::{CellLighting, parse_light, parse_numbers};
+use brdfkit_render::image::output_kind;
+use brdfkit_render::render::tile_count;
+use brdfkit_render::{EnvMap, Integrator, Light, Rendered, Scene, Settings, ToneMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// Resolution (rows) of the built-in studio environment.
+pub const STUDIO_HEIGHT: usize = 256;
+
+/// Lighting and sampling options shared by `render`, `sweep` and `gallery`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct LightArgs {
+    /// Environment: a latitude-longitude .exr file (twice as wide as high, oriented as Mitsuba
+    /// 3's envmap), `studio` (built in) or `none`
+    #[arg(long)]
+    pub env: Option<String>,
+    /// A light, repeatable: point:x,y,z:r,g,b (intensity, W/sr) or dir:x,y,z:r,g,b (towards the
+    /// light; irradiance). One number may stand for a grey colour
+    #[arg(long = "light", value_name = "SPEC", allow_hyphen_values = true)]
+    pub lights: Vec<String>,
+    /// Ambient intensity Ia for local shading (r,g,b or one number); multiplies each material's ka
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
+    pub ambient: String,
+    /// Integrator: local (point/directional lights and ambient only), direct or path
+    #[arg(long, default_value = "path")]
+    pub integrator: String,
+    /// Samples per pixel
+    #[arg(long, default_value_t = 64)]
+    pub spp: usize,
+    /// Longest path in segments (1 = background only, 2 = direct light, 3 = one bounce, ...)
+    #[arg(long, default_value_t = 3)]
+    pub max_depth: usize,
+    /// Random seed: the same seed gives the same image on any number of threads
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Hide the environment behind the spheres (black background)
+    #[arg(long)]
+    pub no_background: bool,
+}
+
+/// Output options shared by the image commands.
+#[derive(clap::Args, Clone, Debug)]
+pub struct OutputArgs {
+    /// Exposure in stops for PNG output (multiplies radiance by 2^EV)
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f64,
+    /// Tone mapping for PNG output: clamp, reinhard or aces
+    #[arg(long, default_value = "clamp")]
+    pub tonemap: String,
+    /// No progress bar
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl OutputArgs {
+    /// The checked exposure and tone map.
+    pub fn parse(&self) -> Result<(f64, ToneMap)> {
+        if !self.exposure.is_finite() || self.exposure.abs() > 64.0 {
+            return Err(anyhow!("--exposure must be a number of stops in [-64, 64], got {}", self.exposure));
+        }
+        let t = ToneMap::from_name(&self.tonemap)
+            .ok_or_else(|| anyhow!("--tonemap must be one of {}, got '{}'", ToneMap::NAMES.join(", "), self.tonemap))?;
+        Ok((self.exposure, t))
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Material: a .json/.toml file or inline JSON
+    material: String,
+    #[command(flatten)]
+    light: LightArgs,
+    /// Image width in pixels
+    #[arg(long, default_value_t = 512)]
+    width: usize,
+    /// Image height in pixels
+    #[arg(long, default_value_t = 512)]
+    height: usize,
+    /// Output file: .exr (linear radiance) or .png (sRGB)
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// What `LightArgs` resolve to.
+pub struct Lighting {
+    pub env: Option<Arc<EnvMap>>,
+    pub lights: Vec<Light>,
+    pub ambient: Rgb,
+    pub settings: Settings,
+    pub show_background: bool,
+}
+
+impl LightArgs {
+    /// Parse and load everything; `default_env` is used when `--env` is not given (the local
+    /// integrator ignores the environment's light, and shows it only when asked for).
+    pub fn resolve(&self) -> Result<Lighting> {
+        let integrator = Integrator::from_name(&self.integrator).ok_or_else(|| {
+            anyhow!("--integrator must be one of {}, got '{}'", Integrator::NAMES.join(", "), self.integrator)
+        })?;
+        let mut lights = Vec::new();
+        for l in &self.lights {
+            lights.push(parse_light(l).map_err(|e| anyhow!("--light: {e}"))?);
+        }
+        let amb = parse_numbers(&self.ambient, 0, &self.ambient).map_err(|e| anyhow!("--ambient: {e}"))?;
+        let ambient = match amb.as_slice() {
+            [v] => Rgb::splat(*v),
+            [r, g, b] => Rgb::new(*r, *g, *b),
+            _ => return Err(anyhow!("--ambient must be one number or r,g,b")),
+        };
+        if ambient.min_component() < 0.0 {
+            return Err(anyhow!("--ambient must not be negative"));
+        }
+        let env_name = match (&self.env, integrator) {
+            (Some(e), _) => e.as_str(),
+            (None, Integrator::Local) => "none",
+            (None, _) => "studio",
+        };
+        let env = load_env(env_name)?;
+        if integrator == Integrator::Local && lights.is_empty() {
+            // A key light above, left and in front of the sphere.
+            lights.push(Light::Point { position: brdfkit::Vec3::new(-4.0, 4.0, 6.0), intensity: Rgb::splat(100.0) });
+        }
+        let settings = Settings { integrator, spp: self.spp, max_depth: self.max_depth, seed: self.seed };
+        Ok(Lighting { env, lights, ambient, settings, show_background: !self.no_background })
+    }
+}
+
+/// `studio`, `none` or a lat-long EXR file.
+pub fn load_env(name: &str) -> Result<Option<Arc<EnvMap>>> {
+    Ok(match name {
+        "none" => None,
+        "studio" => Some(Arc::new(EnvMap::studio(STUDIO_HEIGHT))),
+        path => Some(Arc::new(EnvMap::from_exr(Path::new(path)).map_err(|e| anyhow!("--env: {e}"))?)),
+    })
+}
+
+impl Lighting {
+    /// The part that the cells of a grid share.
+    pub fn cells(&self) -> CellLighting {
+        CellLighting {
+            env: self.env.clone(),
+            lights: self.lights.clone(),
+            ambient: self.ambient,
+            show_background: self.show_background,
+        }
+    }
+}
+
+/// Fail early, before a long render, when the output cannot be written: an unknown extension
+/// or a missing folder.
+pub fn check_output(path: &Path, allowed: &[&str]) -> Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+    if !allowed.contains(&ext.as_str()) {
+        let list: Vec<String> = allowed.iter().map(|a| format!(".{a}")).collect();
+        return Err(anyhow!("output '{}' must end in {}", path.display(), list.join(" or ")));
+    }
+    if path.is_dir() {
+        return Err(anyhow!("cannot write '{}': it is a directory", path.display()));
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(anyhow!("cannot write '{}': no such directory '{}'", path.display(), dir.display()));
+    }
+    Ok(())
+}
+
+/// Run `work` (given a counter of finished tiles, `total` in all), showing a progress bar with
+/// the time left once it has taken more than a second (never with `quiet`).
+pub fn with_progress<T: Send>(
+    total: usize,
+    quiet: bool,
+    what: &str,
+    work: impl FnOnce(&AtomicUsize) -> Result<T> + Send,
+) -> Result<T> {
+    let done = AtomicUsize::new(0);
+    let finished = std::sync::atomic::AtomicBool::new(false);
+    let start = Instant::now();
+    std::thread::scope(|s| {
+        let watcher = s.spawn(|| {
+            let mut bar: Option<indicatif::ProgressBar> = None;
+            while !finished.load(Ordering::Acquire) {
+                std::thread::sleep(Duration::from_millis(50));
+                if quiet {
+                    continue;
+                }
+                if bar.is_none() && start.elapsed() > Duration::from_secs(1) {
+                    bar = Some(common::progress(total as u64, quiet, what));
+                }
+                if let Some(b) = &bar {
+                    b.set_position(done.load(Ordering::Relaxed) as u64);
+                }
+            }
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+        });
+        let r = work(&done);
+        finished.store(true, Ordering::Release);
+        let _ = watcher.join();
+        r
+    })
+}
+
+/// Render a scene on all threads, with `with_progress`.
+pub fn render_with_progress(scene: &Scene, settings: &Settings, quiet: bool, what: &str) -> Result<Rendered> {
+    settings.validate(scene.camera.width, scene.camera.height).map_err(|e| anyhow!("{e}"))?;
+    let total = tile_count(scene.camera.width, scene.camera.height);
+    with_progress(total, quiet, what, |done| {
+        brdfkit_render::render(scene, settings, Some(done)).map_err(|e| anyhow!("{e}"))
+    })
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let (_, bsdf) = common::material(&a.material)?;
+    check_output(&a.out, &["exr", "png"])?;
+    output_kind(&a.out).map_err(|e| anyhow!("{e}"))?;
+    let (exposure, tonemap) = a.output.parse()?;
+    let lit = a.light.resolve()?;
+    lit.settings.validate(a.width, a.height).map_err(|e| anyhow!("{e}"))?;
+    let mut scene = Scene::single(bsdf, lit.env, a.width, a.height);
+    scene.lights = lit.lights;
+    scene.ambient = lit.ambient;
+    scene.show_background = lit.show_background;
+    let out = render_with_progress(&scene, &lit.settings, a.output.quiet, "render")?;
+    out.image.save(&a.out, exposure, tonemap).map_err(|e| anyhow!("{e}"))
+}
