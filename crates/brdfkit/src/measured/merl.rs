@@ -239,16 +239,13 @@ fn thresholds() -> &'static Thresholds {
     })
 }
 
-/// The largest k with z <= t[k] (t non-increasing, t[0] = +inf).
+/// The largest k with z <= t[k] (t non-increasing, t[0] = +inf), without branches.
 #[inline]
 fn search(t: &[f64; 91], z: f64) -> usize {
     let mut k = 0usize;
-    let mut step = 64usize;
-    while step > 0 {
-        if k + step < 91 && z <= t[k + step] {
-            k += step;
-        }
-        step /= 2;
+    for step in [64usize, 32, 16, 8, 4, 2, 1] {
+        let j = (k + step).min(90);
+        k = if z <= t[j] { j } else { k };
     }
     k.min(89)
 }
@@ -260,14 +257,21 @@ fn atan_unit(x: f64) -> f64 {
     x * (0.999_866_0 + x2 * (-0.330_299_5 + x2 * (0.180_141_0 + x2 * (-0.085_133_0 + x2 * 0.020_835_1))))
 }
 
-/// Angle of (x, y) for y > 0, in (0, pi), with absolute error below 1e-5.
+/// Angle of (x, y) for y > 0, in (0, pi), with absolute error below 1e-5 (written with selects
+/// rather than branches: the quadrant is unpredictable).
 #[inline]
 fn angle_upper(x: f64, y: f64) -> f64 {
-    if x.abs() >= y {
-        if x > 0.0 { atan_unit(y / x) } else { PI + atan_unit(y / x) }
+    let swap = x.abs() < y;
+    let q = if swap { x / y } else { y / x };
+    let a = atan_unit(q);
+    let base = if swap {
+        FRAC_PI_2
+    } else if x > 0.0 {
+        0.0
     } else {
-        FRAC_PI_2 - atan_unit(x / y)
-    }
+        PI
+    };
+    if swap { base - a } else { base + a }
 }
 
 /// Error bound of `angle_upper`, with margin.
@@ -284,35 +288,41 @@ pub fn bin_of(wi: Vec3, wo: Vec3) -> Bin {
 /// of a boundary (or degenerate).
 #[inline]
 fn fast_bin(wi: Vec3, wo: Vec3) -> Option<Bin> {
-    let i = ref_normalize(wi);
-    let h = ref_normalize(Vec3::new((wi.x + wo.x) / 2.0, (wi.y + wo.y) / 2.0, (wi.z + wo.z) / 2.0));
-    if !(h.z.abs() <= 1.0 && i.is_finite()) {
+    // h.z exactly as the reader computes it; everything else only to within the guard band.
+    let hr = Vec3::new((wi.x + wo.x) / 2.0, (wi.y + wo.y) / 2.0, (wi.z + wo.z) / 2.0);
+    let rr2 = hr.x * hr.x + hr.y * hr.y;
+    let len_h = (rr2 + hr.z * hr.z).sqrt();
+    let hz = hr.z / len_h;
+    let inv_i = 1.0 / (wi.x * wi.x + wi.y * wi.y + wi.z * wi.z).sqrt();
+    let i = wi * inv_i;
+    if !(hz.abs() <= 1.0 && i.is_finite()) {
         return None;
     }
     let t = thresholds();
-    let theta_h = search(&t.theta_h, h.z);
-    let r = (h.x * h.x + h.y * h.y).sqrt();
+    let theta_h = search(&t.theta_h, hz);
+    let rr = rr2.sqrt();
+    let r = rr / len_h;
     if !(r > 1e-6) {
         return None;
     }
     // The reader rotates by acos(h.z), whose sine differs from r by up to ~2e-16 / r; its
     // difference vector differs from the one below by less than ~5e-15 + 3e-16 / r.
     let guard = 1e-13 + 1e-14 / r;
-    let (c, s) = (h.x / r, h.y / r);
+    let inv_rr = 1.0 / rr;
+    let (c, s) = (hr.x * inv_rr, hr.y * inv_rr);
     let tx = i.x * c + i.y * s;
     let dy = i.y * c - i.x * s;
-    let dx = tx * h.z - i.z * r;
-    let dz = i.x * h.x + i.y * h.y + i.z * h.z;
+    let dx = tx * hz - i.z * r;
+    let dz = tx * r + i.z * hz;
     let theta_d = search(&t.theta_d, dz);
-    if (dz - t.theta_d[theta_d]).abs() < guard || (dz - t.theta_d[theta_d + 1]).abs() < guard {
+    let near_d = (dz - t.theta_d[theta_d]).abs() < guard || (dz - t.theta_d[theta_d + 1]).abs() < guard;
+    let rho2 = dx * dx + dy * dy;
+    if near_d || !(rho2 > 1e-12) || dy.abs() < guard {
         return None;
     }
-    let rho = (dx * dx + dy * dy).sqrt();
-    if !(rho > 1e-6) || dy.abs() < guard {
-        return None;
-    }
-    let (x, y) = if dy < 0.0 { (-dx, -dy) } else { (dx, dy) };
-    let v = angle_upper(x, y) * (PHI_D_RES as f64 / PI);
+    let rho = rho2.sqrt();
+    let sign = 1f64.copysign(dy);
+    let v = angle_upper(dx * sign, dy * sign) * (PHI_D_RES as f64 / PI);
     let margin = (ANGLE_APPROX_ERROR + 2.0 * guard / rho) * (PHI_D_RES as f64 / PI);
     let k = v.floor();
     if v - k < margin || k + 1.0 - v < margin {
