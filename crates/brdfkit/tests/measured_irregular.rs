@@ -121,9 +121,9 @@ fn cornell_lookups_are_finite_and_piecewise_continuous() {
         let n = 24;
         for a in 0..n {
             for c in 0..n {
-                for pd in [0.0, 1.0, 2.0, 3.14159] {
-                    let wo = spherical_direction((a as f64 + 0.5) / n as f64 * 1.5707, 0.0);
-                    let wi = spherical_direction((c as f64 + 0.5) / n as f64 * 1.5707, pd);
+                for pd in [0.0, 1.0, 2.0, std::f64::consts::PI] {
+                    let wo = spherical_direction((a as f64 + 0.5) / n as f64 * std::f64::consts::FRAC_PI_2, 0.0);
+                    let wi = spherical_direction((c as f64 + 0.5) / n as f64 * std::f64::consts::FRAC_PI_2, pd);
                     let v = b.f(wo, wi, TransportMode::Radiance);
                     assert!(
                         v.is_finite() && v.min_component() >= 0.0 && v.max_component() <= max + 1e-9,

@@ -77,7 +77,7 @@ fn ref_coords(inv: V, outv: V) -> (f64, f64, f64) {
 
 fn c_int(x: f64) -> i64 {
     // x86-64's conversion: out-of-range and NaN give i32::MIN.
-    if x.is_nan() || x >= 2147483648.0 || x < -2147483648.0 { i32::MIN as i64 } else { x.trunc() as i64 }
+    if x.is_nan() || !(-2147483648.0..2147483648.0).contains(&x) { i32::MIN as i64 } else { x.trunc() as i64 }
 }
 
 fn ref_th_index(th: f64) -> usize {
@@ -399,4 +399,31 @@ fn writes_leave_no_partial_file() {
     let e = gold_table().write(&dir.join("no/such/t.binary")).unwrap_err();
     assert!(e.problem.starts_with("cannot write"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn lookup_matches_the_reference_at_bin_boundaries() {
+    // Directions placed on theta_h, theta_d and phi_d bin boundaries, offset by 0 to 1e-2 rad:
+    // where rounding decides, and where the fast mapping falls back to the reference arithmetic.
+    let mut s = Sampler::new(31, 4);
+    let pi = std::f64::consts::PI;
+    for k in 0..600_000 {
+        let eps = if k % 7 == 0 { 0.0 } else { 10f64.powf(-2.0 - 14.0 * s.next_1d()) * (s.next_1d() - 0.5) };
+        let u = (1 + (s.next_u64() % 80) as usize) as f64 / 90.0;
+        let mut th = u * u * pi / 2.0;
+        let mut td = (1 + (s.next_u64() % 70)) as f64 / 90.0 * pi / 2.0;
+        let mut pd = (s.next_u64() % 180) as f64 / 180.0 * pi;
+        match k % 3 {
+            0 => th += eps,
+            1 => td += eps,
+            _ => pd += eps,
+        }
+        if k % 5 == 0 {
+            th = s.next_1d() * 0.8;
+        }
+        let (wi, wo) = merl::directions(th.max(0.0), td, pd);
+        let (sp, cp) = (s.next_1d() * 2.0 * pi).sin_cos();
+        let rot = |w: Vec3| [w.x * cp - w.y * sp, w.x * sp + w.y * cp, w.z];
+        check_pair(rot(wi), rot(wo), "bin boundary");
+    }
 }

@@ -307,8 +307,8 @@ fn fast_bin(wi: Vec3, wo: Vec3) -> Option<Bin> {
     }
     // The reader rotates by acos(h.z), whose sine differs from r by up to ~2e-16 / r; its
     // difference vector differs from the one below by less than ~5e-15 + 3e-16 / r.
-    let guard = 1e-13 + 1e-14 / r;
     let inv_rr = 1.0 / rr;
+    let guard = 1e-13 + 1e-14 * len_h * inv_rr;
     let (c, s) = (hr.x * inv_rr, hr.y * inv_rr);
     let tx = i.x * c + i.y * s;
     let dy = i.y * c - i.x * s;
@@ -323,9 +323,10 @@ fn fast_bin(wi: Vec3, wo: Vec3) -> Option<Bin> {
     let rho = rho2.sqrt();
     let sign = 1f64.copysign(dy);
     let v = angle_upper(dx * sign, dy * sign) * (PHI_D_RES as f64 / PI);
-    let margin = (ANGLE_APPROX_ERROR + 2.0 * guard / rho) * (PHI_D_RES as f64 / PI);
+    // Within (approximation error + 2 guard / rho) of a boundary, in bins, times rho.
+    let margin_rho = (ANGLE_APPROX_ERROR * rho + 2.0 * guard) * (PHI_D_RES as f64 / PI);
     let k = v.floor();
-    if v - k < margin || k + 1.0 - v < margin {
+    if (v - k) * rho < margin_rho || (k + 1.0 - v) * rho < margin_rho {
         return None;
     }
     Some(Bin { theta_h, theta_d, phi_d: (k as usize).min(PHI_D_RES - 1) })

@@ -277,9 +277,11 @@ impl SampleTabulator {
             }
         }
         let mut readers = Vec::new();
+        // 64 MiB of read buffers in all, at most 1 MiB a run.
+        let buffer = ((64usize << 20) / self.spills.0.len().max(1)).clamp(1 << 12, 1 << 20);
         for p in &self.spills.0 {
             let f = std::fs::File::open(p).map_err(|e| MeasuredError::io(p, "cannot read a temporary run", &e))?;
-            let mut r = RunReader { r: BufReader::with_capacity(1 << 20, f), head: None, path: p.clone() };
+            let mut r = RunReader { r: BufReader::with_capacity(buffer, f), head: None, path: p.clone() };
             r.advance()?;
             readers.push(r);
         }
@@ -409,7 +411,7 @@ pub fn read_samples_from(
     f.take(8).read_to_end(&mut head).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
     if head.as_slice() == SAMPLES_MAGIC {
         let body = len.saturating_sub(8);
-        if body % RECORD_BYTES as u64 != 0 {
+        if !body.is_multiple_of(RECORD_BYTES as u64) {
             return Err(MeasuredError::new(
                 name,
                 format!(
