@@ -87,7 +87,34 @@ pub fn fr_complex(cos_i: f64, eta: f64, k: f64) -> f64 {
 
 /// Conductor reflectance per RGB channel.
 pub fn fr_conductor(cos_i: f64, eta: Rgb, k: Rgb) -> Rgb {
-    Rgb::new(fr_complex(cos_i, eta[0], k[0]), fr_complex(cos_i, eta[1], k[1]), fr_complex(cos_i, eta[2], k[2]))
+    Rgb::new(
+        fr_conductor_real(cos_i, eta[0], k[0]),
+        fr_conductor_real(cos_i, eta[1], k[1]),
+        fr_conductor_real(cos_i, eta[2], k[2]),
+    )
+}
+
+/// The same reflectance as `fr_complex`, in real arithmetic (two square roots and two divisions
+/// instead of complex ones): with a^2 + b^2 = |(eta + i k)^2 - sin^2|, a = Re sqrt of it,
+/// Rs = (a^2 + b^2 - 2 a cos + cos^2) / (a^2 + b^2 + 2 a cos + cos^2) and
+/// Rp = Rs (cos^2 (a^2 + b^2) - 2 a cos sin^2 + sin^4) / (cos^2 (a^2 + b^2) + 2 a cos sin^2 + sin^4)
+/// (Born & Wolf 13.2; in this form, pbrt-v3 section 8.2.1). `cos_i` in [0, 1].
+#[inline]
+pub fn fr_conductor_real(cos_i: f64, eta: f64, k: f64) -> f64 {
+    let c = cos_i.clamp(0.0, 1.0);
+    let cos2 = c * c;
+    let sin2 = 1.0 - cos2;
+    let t0 = eta * eta - k * k - sin2;
+    let a2b2 = (t0 * t0 + 4.0 * eta * eta * k * k).sqrt();
+    let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+    let t1 = a2b2 + cos2;
+    let t2 = 2.0 * c * a;
+    let rs = (t1 - t2) / (t1 + t2);
+    let t3 = cos2 * a2b2 + sin2 * sin2;
+    let t4 = t2 * sin2;
+    let rp = rs * (t3 - t4) / (t3 + t4);
+    let r = 0.5 * (rp + rs);
+    if r.is_finite() { r } else { 1.0 }
 }
 
 /// Schlick's approximation (Schlick 1994): R0 + (1 - R0)(1 - cos)^5.
@@ -208,6 +235,17 @@ pub mod metals_rgb;
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn real_and_complex_conductor_fresnel_agree() {
+        for &(eta, k) in &[(0.2, 3.9), (1.5, 0.0), (0.08, 3.39), (1.4, 7.7), (3.0, 3.0), (1.0, 0.0), (0.5, 0.01)] {
+            for i in 0..=200 {
+                let c = i as f64 / 200.0;
+                let (a, b) = (fr_complex(c, eta, k), fr_conductor_real(c, eta, k));
+                assert!((a - b).abs() < 1e-12, "eta {eta} k {k} cos {c}: {a} vs {b}");
+            }
+        }
+    }
+
     use super::*;
 
     #[test]
