@@ -342,6 +342,17 @@ mod tests {
     use super::*;
 
     #[test]
+    fn labels_wrap_at_spaces_first() {
+        let w = font::text_width("specular=0.1", 1);
+        assert_eq!(wrap_label("exponent=5 specular=0.1", w, 1), vec!["exponent=5", "specular=0.1"]);
+        assert_eq!(
+            wrap_label("ashikhmin-shirley", font::text_width("ashikhmin-", 1), 1),
+            vec!["ashikhmin-", "shirley"]
+        );
+        assert_eq!(wrap_label("short", 100, 1), vec!["short"]);
+    }
+
+    #[test]
     fn vary_parsing_keeps_bracketed_values() {
         let v = Vary::parse("diffuse=[0.1,0.2,0.3],0.5,glass").unwrap();
         assert_eq!(v.values.len(), 3);

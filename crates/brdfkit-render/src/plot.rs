@@ -391,7 +391,8 @@ impl PolarPanel<'_> {
             }
         };
         let at = |theta: f64, r: f64| (cx + r * theta.sin(), cy - r * theta.cos());
-        canvas.text(x0 + 0.5 * w, y0 + 6.0, self.title, 2, INK, Anchor::Middle);
+        let title_scale = if font::text_width(self.title, 2) as f64 <= w - 10.0 { 2 } else { 1 };
+        canvas.text(x0 + 0.5 * w, y0 + 6.0, self.title, title_scale, INK, Anchor::Middle);
         // Rings with their values.
         let rings: Vec<f64> = match self.log_decades {
             None => vec![0.25, 0.5, 0.75, 1.0].into_iter().map(|f| f * vmax).collect(),
@@ -456,7 +457,8 @@ impl XyPlot<'_> {
         let (x0, x1) = self.x_range;
         let px = |x: f64| l + (x - x0) / (x1 - x0) * pw;
         let py = |y: f64| t + ph - (y - y0) / (y1 - y0) * ph;
-        c.text(width as f64 / 2.0, 10.0, self.title, 2, INK, Anchor::Middle);
+        let title_scale = if font::text_width(self.title, 2) + 10 <= width { 2 } else { 1 };
+        c.text(width as f64 / 2.0, 10.0, self.title, title_scale, INK, Anchor::Middle);
         for k in 0..=5 {
             let y = y0 + (y1 - y0) * k as f64 / 5.0;
             c.polyline(vec![(l, py(y)), (l + pw, py(y))], GRID, 1.0, false);
