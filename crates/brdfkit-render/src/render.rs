@@ -7,8 +7,9 @@
 use crate::Error;
 use crate::image::Image;
 use crate::scene::{Light, Scene, sphere_frame};
+use brdfkit::math::ONE_MINUS_EPSILON;
 use brdfkit::sampling::{Sampler, power_heuristic};
-use brdfkit::{Rgb, TransportMode, Vec3};
+use brdfkit::{Rgb, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -53,11 +54,14 @@ pub struct Settings {
     /// lighting, 3 adds one bounce.
     pub max_depth: usize,
     pub seed: u64,
+    /// Stratify the pixel position and the first light and BSDF samples when `spp` is a square
+    /// (the default); otherwise every sample is independent, as Mitsuba's `independent` sampler.
+    pub stratify: bool,
 }
 
 impl Default for Settings {
     fn default() -> Settings {
-        Settings { integrator: Integrator::Path, spp: 64, max_depth: 3, seed: 0 }
+        Settings { integrator: Integrator::Path, spp: 64, max_depth: 3, seed: 0, stratify: true }
     }
 }
 
@@ -169,20 +173,44 @@ fn render_pixel(scene: &Scene, settings: &Settings, x: usize, y: usize) -> ([f32
     let mut sum = [0.0f64; 3];
     let mut sum2 = [0.0f64; 3];
     let side = (n as f64).sqrt().ceil() as usize;
+    // With a square number of samples, the pixel position and the first light and BSDF samples
+    // are stratified: each of the side x side strata gets one sample, the strata visited in an
+    // independent random order per dimension pair (a shuffled jittered grid), so that the
+    // dimensions stay uncorrelated.
+    let stratified = settings.stratify && side * side == n && n > 1 && settings.integrator != Integrator::Local;
+    let perms: [Vec<u32>; 4] =
+        if stratified { std::array::from_fn(|_| shuffled(n, &mut sampler)) } else { Default::default() };
+    let stratum = |k: usize, i: usize, sampler: &mut Sampler| -> Vec2 {
+        let s = perms[k][i] as usize;
+        let (a, b) = (s % side, s / side);
+        Vec2::new((a as f64 + sampler.next_1d()) / side as f64, (b as f64 + sampler.next_1d()) / side as f64)
+            .min(Vec2::splat(ONE_MINUS_EPSILON))
+    };
     for i in 0..n {
         let (jx, jy) = if settings.integrator == Integrator::Local {
             // A fixed grid of positions: the centre for one sample.
             let (a, b) = (i % side, i / side);
             let rows = n.div_ceil(side);
             ((a as f64 + 0.5) / side as f64, (b as f64 + 0.5) / rows as f64)
+        } else if stratified {
+            let p = stratum(0, i, &mut sampler);
+            (p.x, p.y)
         } else {
             (sampler.next_1d(), sampler.next_1d())
+        };
+        let first = if stratified {
+            let light = stratum(1, i, &mut sampler);
+            let bsdf = stratum(2, i, &mut sampler);
+            let uc = ((perms[3][i] as f64 + sampler.next_1d()) / n as f64).min(ONE_MINUS_EPSILON);
+            Some(FirstBounce { light, uc, bsdf })
+        } else {
+            None
         };
         let d = cam.ray_direction(x as f64 + jx, y as f64 + jy);
         let l = match settings.integrator {
             Integrator::Local => li_local(scene, cam.position, d),
-            Integrator::Direct => li_path(scene, cam.position, d, 2, &mut sampler),
-            Integrator::Path => li_path(scene, cam.position, d, settings.max_depth, &mut sampler),
+            Integrator::Direct => li_path(scene, cam.position, d, 2, &mut sampler, first),
+            Integrator::Path => li_path(scene, cam.position, d, settings.max_depth, &mut sampler, first),
         };
         // A non-finite sample (which the models avoid) would poison the pixel: count it as zero.
         let l = if l.is_finite() { l } else { Rgb::ZERO };
@@ -200,6 +228,24 @@ fn render_pixel(scene: &Scene, settings: &Settings, x: usize, y: usize) -> ([f32
         var[c] = if n > 1 { ((sum2[c] / nf - m * m).max(0.0) / (nf - 1.0)) as f32 } else { 0.0 };
     }
     (mean, var)
+}
+
+/// The canonical samples of the first vertex of a path, when they are stratified.
+#[derive(Clone, Copy, Debug)]
+struct FirstBounce {
+    light: Vec2,
+    uc: f64,
+    bsdf: Vec2,
+}
+
+/// A random permutation of 0..n (Fisher-Yates).
+fn shuffled(n: usize, sampler: &mut Sampler) -> Vec<u32> {
+    let mut v: Vec<u32> = (0..n as u32).collect();
+    for i in (1..n).rev() {
+        let j = ((sampler.next_1d() * (i + 1) as f64) as usize).min(i);
+        v.swap(i, j);
+    }
+    v
 }
 
 /// The background seen along a camera ray that hits nothing.
@@ -239,7 +285,14 @@ fn li_local(scene: &Scene, o: Vec3, d: Vec3) -> Rgb {
 }
 
 /// Path tracing with next-event estimation: radiance along the camera ray `o + t d`.
-fn li_path(scene: &Scene, o: Vec3, d: Vec3, max_depth: usize, sampler: &mut Sampler) -> Rgb {
+fn li_path(
+    scene: &Scene,
+    o: Vec3,
+    d: Vec3,
+    max_depth: usize,
+    sampler: &mut Sampler,
+    first: Option<FirstBounce>,
+) -> Rgb {
     let mut l = Rgb::ZERO;
     let mut beta = Rgb::ONE;
     let (mut o, mut d) = (o, d);
@@ -266,7 +319,8 @@ fn li_path(scene: &Scene, o: Vec3, d: Vec3, max_depth: usize, sampler: &mut Samp
         let bsdf = &scene.materials[scene.spheres[hit.sphere].material];
         let frame = sphere_frame(hit.normal);
         let wo = frame.to_local(-d);
-        let u_light = sampler.next_2d();
+        let stratified = if depth == 0 { first } else { None };
+        let u_light = stratified.map_or_else(|| sampler.next_2d(), |f| f.light);
         if bsdf.flags().has_non_specular() {
             // Environment sample.
             if let Some(env) = &scene.env
@@ -298,8 +352,10 @@ fn li_path(scene: &Scene, o: Vec3, d: Vec3, max_depth: usize, sampler: &mut Samp
                 }
             }
         }
-        let uc = sampler.next_1d();
-        let u = sampler.next_2d();
+        let (uc, u) = match stratified {
+            Some(f) => (f.uc, f.bsdf),
+            None => (sampler.next_1d(), sampler.next_2d()),
+        };
         let Some(s) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
             break;
         };

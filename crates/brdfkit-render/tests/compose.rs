@@ -24,7 +24,7 @@ fn gallery_cells_show_each_sphere_inside_its_silhouette() {
     let bsdfs: Vec<Bsdf> = GALLERY.iter().map(|(_, j)| bsdf(j)).collect();
     let env = Some(Arc::new(EnvMap::studio(64)));
     let lighting = CellLighting { env: env.clone(), lights: vec![], ambient: Rgb::ZERO, show_background: true };
-    let settings = Settings { integrator: Integrator::Path, spp: 4, max_depth: 4, seed: 5 };
+    let settings = Settings { integrator: Integrator::Path, spp: 4, max_depth: 4, seed: 5, ..Settings::default() };
     let cols = 6;
     let img = render_cells(&bsdfs, cols, cell, &lighting, &settings, None).unwrap();
     assert_eq!((img.width, img.height), (cols * cell, GALLERY.len().div_ceil(cols) * cell));
@@ -101,7 +101,7 @@ fn exponent_sweep_darkens_and_reflectance_sweep_brightens() {
         ambient: Rgb::ZERO,
         show_background: false,
     };
-    let local = Settings { integrator: Integrator::Local, spp: 1, max_depth: 1, seed: 0 };
+    let local = Settings { integrator: Integrator::Local, spp: 1, max_depth: 1, seed: 0, ..Settings::default() };
     let img = render_cells(&bsdfs, bsdfs.len(), 48, &lighting, &local, None).unwrap();
     let m = cell_means(&img, bsdfs.len(), 48);
     assert!(m.windows(2).all(|w| w[1] < w[0]), "brightness along the exponent sweep: {m:?}");
@@ -111,7 +111,7 @@ fn exponent_sweep_darkens_and_reflectance_sweep_brightens() {
     let bsdfs: Vec<Bsdf> = sweep.cells.iter().map(|c| c.bsdf.clone()).collect();
     let lighting =
         CellLighting { env: Some(Arc::new(EnvMap::studio(64))), show_background: true, ..Default::default() };
-    let path = Settings { integrator: Integrator::Path, spp: 8, max_depth: 3, seed: 1 };
+    let path = Settings { integrator: Integrator::Path, spp: 8, max_depth: 3, seed: 1, ..Settings::default() };
     let img = render_cells(&bsdfs, bsdfs.len(), 48, &lighting, &path, None).unwrap();
     let m = cell_means(&img, bsdfs.len(), 48);
     assert!(m.windows(2).all(|w| w[1] > w[0]), "brightness along the reflectance sweep: {m:?}");

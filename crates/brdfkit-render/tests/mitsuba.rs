@@ -80,7 +80,7 @@ struct Agreement {
     frac_z5: f64,
 }
 
-fn compare(name: &str, spp: usize) -> Agreement {
+fn compare(name: &str, spp: usize, stratify: bool) -> Agreement {
     let m = meta();
     let scene_meta = m["scenes"].as_array().unwrap().iter().find(|s| s["name"] == name).expect(name);
     let desc = MaterialDesc::from_value(scene_meta["material"].clone()).unwrap();
@@ -88,7 +88,7 @@ fn compare(name: &str, spp: usize) -> Agreement {
     let res = m["resolution"].as_u64().unwrap() as usize;
     let depth = scene_meta["max_depth"].as_u64().unwrap() as usize;
     let scene = Scene::single(bsdf, Some(std::sync::Arc::new(grace())), res, res);
-    let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 7 };
+    let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 7, stratify };
     let out = render(&scene, &settings, None).unwrap();
     if let Ok(dir) = std::env::var("BRDFKIT_DUMP") {
         out.image.save(&Path::new(&dir).join(format!("{name}.exr")), 0.0, Default::default()).unwrap();
@@ -124,7 +124,7 @@ fn compare(name: &str, spp: usize) -> Agreement {
         frac_z5: zs.iter().filter(|z| **z > 5.0).count() as f64 / n,
     };
     eprintln!(
-        "{name}: mean ratio brdfkit/mitsuba {:.4} {:.4} {:.4}; median |z| {:.3} (0.674 for pure noise); |z|>3: {:.2}%, |z|>5: {:.3}%",
+        "{name} (stratified: {stratify}): mean ratio brdfkit/mitsuba {:.4} {:.4} {:.4}; median |z| {:.3} (0.674 for pure noise); |z|>3: {:.2}%, |z|>5: {:.3}%",
         a.mean_ratio[0],
         a.mean_ratio[1],
         a.mean_ratio[2],
@@ -136,7 +136,9 @@ fn compare(name: &str, spp: usize) -> Agreement {
 }
 
 fn check(name: &str, spp: usize) {
-    let a = compare(name, spp);
+    // Independent samples, as Mitsuba's sampler draws them, so that each pixel's sample variance
+    // is an estimate of its noise.
+    let a = compare(name, spp, false);
     for (c, r) in a.mean_ratio.iter().enumerate() {
         assert!((r - 1.0).abs() < 0.01, "{name}: channel {c} mean differs from Mitsuba's by {:.2}%", 100.0 * (r - 1.0));
     }
@@ -146,6 +148,14 @@ fn check(name: &str, spp: usize) {
     assert!((0.5..0.85).contains(&a.median_abs_z), "{name}: median |z| {}", a.median_abs_z);
     assert!(a.frac_z3 < 0.01, "{name}: {:.2}% of pixel channels beyond 3 sigma", 100.0 * a.frac_z3);
     assert!(a.frac_z5 < 0.001, "{name}: {:.3}% of pixel channels beyond 5 sigma", 100.0 * a.frac_z5);
+    // The default, stratified samples: the same mean, and errors no larger than the independent
+    // samples' noise (smaller in fact, as stratification removes variance).
+    let s = compare(name, spp, true);
+    for (c, r) in s.mean_ratio.iter().enumerate() {
+        assert!((r - 1.0).abs() < 0.01, "{name}, stratified: channel {c} mean differs by {:.2}%", 100.0 * (r - 1.0));
+    }
+    assert!(s.median_abs_z < a.median_abs_z, "{name}: stratification did not reduce the error");
+    assert!(s.frac_z5 < 0.001, "{name}, stratified: {:.3}% beyond 5 sigma", 100.0 * s.frac_z5);
 }
 
 #[test]

@@ -35,7 +35,7 @@ fn white_furnace_through_the_whole_renderer() {
             48,
             48,
         );
-        let settings = Settings { integrator, spp: 64, max_depth: 4, seed: 3 };
+        let settings = Settings { integrator, spp: 64, max_depth: 4, seed: 3, ..Settings::default() };
         let out = render(&scene, &settings, None).unwrap();
         let (mut inside, mut sum) = (0usize, [0.0f64; 3]);
         for y in 0..48 {
@@ -116,7 +116,7 @@ fn local_shading_matches_the_closed_form() {
         let mut scene = Scene::single(bsdf(json), None, 40, 40);
         scene.lights = vec![Light::Point { position: light, intensity: Rgb::splat(intensity) }];
         scene.ambient = Rgb::splat(ia);
-        let settings = Settings { integrator: Integrator::Local, spp: 1, max_depth: 1, seed: 0 };
+        let settings = Settings { integrator: Integrator::Local, spp: 1, max_depth: 1, seed: 0, ..Settings::default() };
         let out = render(&scene, &settings, None).unwrap();
         let mut lit = 0;
         for y in 0..40 {
@@ -143,6 +143,34 @@ fn local_shading_matches_the_closed_form() {
 }
 
 #[test]
+fn point_and_directional_lights_agree_between_integrators() {
+    // Without an environment or ambient light, direct lighting of a convex sphere by delta lights
+    // is what local shading computes; the path integrator adds nothing more for a lone sphere.
+    let mut scene = Scene::single(
+        bsdf(r#"{"type":"blinn-phong","diffuse":[0.6,0.3,0.2],"specular":0.3,"exponent":12}"#),
+        None,
+        32,
+        32,
+    );
+    scene.lights = vec![
+        Light::Point { position: Vec3::new(-3.0, 2.0, 4.0), intensity: Rgb::splat(25.0) },
+        Light::Directional { direction: Vec3::new(1.0, 1.0, 0.5).normalize(), irradiance: Rgb::new(0.5, 0.6, 0.7) },
+    ];
+    let mean = |integrator, spp| {
+        let out =
+            render(&scene, &Settings { integrator, spp, max_depth: 4, seed: 2, ..Settings::default() }, None).unwrap();
+        out.image.mean()
+    };
+    let local = mean(Integrator::Local, 64);
+    for integrator in [Integrator::Direct, Integrator::Path] {
+        let m = mean(integrator, 64);
+        for c in 0..3 {
+            assert!((m[c] / local[c] - 1.0).abs() < 0.01, "{integrator:?} channel {c}: {} vs local {}", m[c], local[c]);
+        }
+    }
+}
+
+#[test]
 fn same_seed_same_image_on_one_and_two_threads() {
     let scene = Scene::single(
         bsdf(r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#),
@@ -150,7 +178,7 @@ fn same_seed_same_image_on_one_and_two_threads() {
         40,
         33,
     );
-    let settings = Settings { integrator: Integrator::Path, spp: 8, max_depth: 6, seed: 11 };
+    let settings = Settings { integrator: Integrator::Path, spp: 8, max_depth: 6, seed: 11, ..Settings::default() };
     let run = |threads: usize, seed: u64| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| render(&scene, &Settings { seed, ..settings }, None).unwrap().image)

@@ -67,7 +67,13 @@ pub fn run(a: Args) -> Result<()> {
         labels.push(name.to_string());
     }
     let rows = bsdfs.len().div_ceil(a.cols);
-    let settings = Settings { integrator: Integrator::Path, spp: a.spp, max_depth: a.max_depth, seed: a.seed };
+    let settings = Settings {
+        integrator: Integrator::Path,
+        spp: a.spp,
+        max_depth: a.max_depth,
+        seed: a.seed,
+        ..Settings::default()
+    };
     settings.validate(a.cell, a.cell).map_err(|e| anyhow!("{e}"))?;
     let cells = CellLighting { env: load_env(&a.env)?, lights: Vec::new(), ambient: Rgb::ZERO, show_background: true };
     let image = with_progress(cells_tile_count(bsdfs.len(), a.cell), a.quiet, "gallery", |done| {

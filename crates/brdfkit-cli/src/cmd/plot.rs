@@ -57,7 +57,7 @@ pub fn run(a: Args) -> Result<()> {
     let theta_i = a.theta_i.to_radians();
     let mut planes = vec![(false, "plane of incidence")];
     if a.perpendicular {
-        planes.push((true, "across, through the mirror direction"));
+        planes.push((true, "across, at the mirror"));
     }
     let mut panels: Vec<Vec<Curve>> = vec![Vec::new(); planes.len()];
     for (i, m) in a.materials.iter().enumerate() {

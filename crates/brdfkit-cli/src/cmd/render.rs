@@ -132,7 +132,8 @@ impl LightArgs {
             // A key light above, left and in front of the sphere.
             lights.push(Light::Point { position: brdfkit::Vec3::new(-4.0, 4.0, 6.0), intensity: Rgb::splat(100.0) });
         }
-        let settings = Settings { integrator, spp: self.spp, max_depth: self.max_depth, seed: self.seed };
+        let settings =
+            Settings { integrator, spp: self.spp, max_depth: self.max_depth, seed: self.seed, ..Settings::default() };
         Ok(Lighting { env, lights, ambient, settings, show_background: !self.no_background })
     }
 }

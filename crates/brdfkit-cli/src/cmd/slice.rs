@@ -45,7 +45,7 @@ pub fn run(a: Args) -> Result<()> {
             let mut r = Raster::new(a.size + ml + mr, a.size + mt + mb, [24, 24, 24]);
             r.blit(&Raster::from_image(&img, exposure, tonemap), ml, mt);
             let title = format!("phi_d = {}°", a.phi_d);
-            r.text(&title, ml as i64, 8, 1, ink);
+            r.text(&title, (ml + a.size) as i64 - font::text_width(&title, 1) as i64, 8, 1, ink);
             let y_axis = (mt + a.size) as i64;
             for (i, label) in ["0", "45", "90"].iter().enumerate() {
                 let x = ml as i64 + (i * a.size / 2) as i64 - font::text_width(label, 1) as i64 / 2;
