@@ -108,13 +108,7 @@ fn bench_lookup(c: &mut Criterion, fx: &Fixture) {
 
 /// Lookups from angles, converted to vectors inside the loop as the reference reader does.
 fn lookup_angles(t: &MerlTable, angles: &[[f64; 4]]) -> f64 {
-    let mut sum = 0.0;
-    for a in angles {
-        let wi = merl::reference_direction(a[0], a[1]);
-        let wo = merl::reference_direction(a[2], a[3]);
-        sum += t.lookup_raw(wi, wo)[0];
-    }
-    sum
+    angles.iter().map(|a| t.lookup_angles(a[0], a[1], a[2], a[3])[0]).sum()
 }
 
 const RAW_SAMPLES: usize = 20_000_000;

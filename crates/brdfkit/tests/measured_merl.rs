@@ -149,6 +149,7 @@ fn lookup_matches_the_reference_on_random_directions() {
         let (wi, wo) = (angles_to_vector(ti, pi), angles_to_vector(to, po));
         check_pair(wi, wo, "random angles");
         assert_eq!(t.lookup_raw(v3(wi), v3(wo)), ref_lookup(t, ti, pi, to, po));
+        assert_eq!(t.lookup_angles(ti, pi, to, po), ref_lookup(t, ti, pi, to, po));
     }
 }
 
@@ -172,6 +173,10 @@ fn lookup_matches_the_reference_near_theta_h_zero() {
             (angles_to_vector(t2, pi), angles_to_vector(t2, pi + std::f64::consts::PI))
         };
         check_pair(wi, wo, "theta_h near 0");
+        if k % 2 == 0 {
+            let want = ref_index_vectors(wi, wo);
+            assert_eq!(merl::bin_of_angles(ti, pi, ti + dt, pi + std::f64::consts::PI + dp).index(), want);
+        }
         let b = merl::bin_of(v3(wi), v3(wo)).theta_h;
         if b < 4 {
             first_bins[b] += 1;
@@ -208,6 +213,8 @@ fn lookup_matches_the_reference_near_phi_d_zero_and_pi() {
             let (a, b) = (ti as f64 * 0.0174, to as f64 * 0.0174);
             for (pi, po) in [(0.0, 0.0), (0.0, std::f64::consts::PI), (std::f64::consts::PI, 0.0), (1.0, 1.0)] {
                 check_pair(angles_to_vector(a, pi), angles_to_vector(b, po), "in-plane");
+                let want = ref_index_vectors(angles_to_vector(a, pi), angles_to_vector(b, po));
+                assert_eq!(merl::bin_of_angles(a, pi, b, po).index(), want, "in-plane angles");
             }
         }
     }
@@ -425,5 +432,10 @@ fn lookup_matches_the_reference_at_bin_boundaries() {
         let (sp, cp) = (s.next_1d() * 2.0 * pi).sin_cos();
         let rot = |w: Vec3| [w.x * cp - w.y * sp, w.x * sp + w.y * cp, w.z];
         check_pair(rot(wi), rot(wo), "bin boundary");
+        // Through the angle interface.
+        let ang = |v: V| (v[2].clamp(-1.0, 1.0).acos(), v[1].atan2(v[0]));
+        let ((ti, pi), (to, po)) = (ang(rot(wi)), ang(rot(wo)));
+        let want = ref_index_vectors(angles_to_vector(ti, pi), angles_to_vector(to, po));
+        assert_eq!(merl::bin_of_angles(ti, pi, to, po).index(), want, "bin boundary, angles");
     }
 }

@@ -168,6 +168,39 @@ pub fn reference_bin(wi: Vec3, wo: Vec3) -> Bin {
     Bin { theta_h: reference_theta_h_index(th), theta_d: reference_theta_d_index(td), phi_d: reference_phi_d_index(pd) }
 }
 
+/// The bin MERL's reader looks up for the angles (theta_in, phi_in, theta_out, phi_out), as
+/// [`reference_bin_angles`], without calling libm: directions from polynomial sin and cos (within
+/// a few ulps of the reader's) and the azimuth difference, guarded as [`bin_of`] is and on h.z
+/// too.
+#[inline]
+pub fn bin_of_angles(theta_in: f64, phi_in: f64, theta_out: f64, phi_out: f64) -> Bin {
+    // The bins depend on the azimuths only through their difference: rotate phi_in to 0 (the
+    // vectors then differ from the reader's by a rotation plus ~1e-15, inside the guards).
+    let (Some((sti, cti)), Some((sto, cto)), Some((sd, cd))) =
+        (sin_cos_approx(theta_in), sin_cos_approx(theta_out), sin_cos_approx(phi_out - phi_in))
+    else {
+        return reference_bin_angles_cold(theta_in, phi_in, theta_out, phi_out);
+    };
+    let wi = Vec3::new(sti, 0.0, cti);
+    let wo = Vec3::new(sto * cd, sto * sd, cto);
+    match fast_bin(wi, wo, 1e-13) {
+        Some(b) => b,
+        None => reference_bin_angles_cold(theta_in, phi_in, theta_out, phi_out),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn reference_bin_angles_cold(theta_in: f64, phi_in: f64, theta_out: f64, phi_out: f64) -> Bin {
+    reference_bin_angles(theta_in, phi_in, theta_out, phi_out)
+}
+
+#[cold]
+#[inline(never)]
+fn reference_bin_cold(wi: Vec3, wo: Vec3) -> Bin {
+    reference_bin(wi, wo)
+}
+
 /// The reader's own conversion of spherical angles to a direction vector.
 pub fn reference_direction(theta: f64, phi: f64) -> Vec3 {
     let s = theta.sin();
@@ -281,13 +314,73 @@ const ANGLE_APPROX_ERROR: f64 = 2e-5;
 /// [`reference_bin`] for every input.
 #[inline]
 pub fn bin_of(wi: Vec3, wo: Vec3) -> Bin {
-    fast_bin(wi, wo).unwrap_or_else(|| reference_bin(wi, wo))
+    match fast_bin(wi, wo, 0.0) {
+        Some(b) => b,
+        None => reference_bin_cold(wi, wo),
+    }
+}
+
+/// sin and cos of `x` for |x| < 2^20, within a few ulps of the correctly rounded values: Cody and
+/// Waite's reduction by pi/2 with fdlibm's split of pi/2, then Taylor polynomials on
+/// [-pi/4, pi/4] (truncation error below 1e-19).
+#[inline]
+fn sin_cos_approx(x: f64) -> Option<(f64, f64)> {
+    if !(x.abs() < 1_048_576.0) {
+        return None;
+    }
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
+    const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+    // Round to nearest by truncation (a conversion instruction rather than a libm call).
+    let k = ((x * std::f64::consts::FRAC_2_PI) + 0.5f64.copysign(x)) as i64 as f64;
+    let r = (x - k * PIO2_1) - k * PIO2_1T;
+    let r2 = r * r;
+    // 1/(2n+1)! and 1/(2n)!, alternating in sign.
+    const S: [f64; 9] = [
+        1.0,
+        -0.16666666666666666,
+        0.008333333333333333,
+        -0.0001984126984126984,
+        2.7557319223985893e-06,
+        -2.505210838544172e-08,
+        1.6059043836821613e-10,
+        -7.647163731819816e-13,
+        2.8114572543455206e-15,
+    ];
+    const C: [f64; 10] = [
+        1.0,
+        -0.5,
+        0.041666666666666664,
+        -0.001388888888888889,
+        2.48015873015873e-05,
+        -2.755731922398589e-07,
+        2.08767569878681e-09,
+        -1.1470745597729725e-11,
+        4.779477332387385e-14,
+        -1.5619206968586225e-16,
+    ];
+    // Estrin's scheme: shorter dependency chains than Horner's.
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let sp =
+        (S[0] + S[1] * r2) + r4 * (S[2] + S[3] * r2) + r8 * ((S[4] + S[5] * r2) + r4 * (S[6] + S[7] * r2) + r8 * S[8]);
+    let cp = (C[0] + C[1] * r2)
+        + r4 * (C[2] + C[3] * r2)
+        + r8 * ((C[4] + C[5] * r2) + r4 * (C[6] + C[7] * r2) + r8 * (C[8] + C[9] * r2));
+    let (s, c) = (r * sp, cp);
+    // The quadrant, with selects rather than branches (it is unpredictable).
+    let q = (k as i64) & 3;
+    let (a, b) = if q & 1 == 1 { (c, s) } else { (s, c) };
+    let sin_sign = if q & 2 == 2 { -1.0 } else { 1.0 };
+    let cos_sign = if (q + 1) & 2 == 2 { -1.0 } else { 1.0 };
+    Some((a * sin_sign, b * cos_sign))
 }
 
 /// The bin without the reference arithmetic, or `None` where the input is within the guard band
-/// of a boundary (or degenerate).
+/// of a boundary (or degenerate). With `hz_guard` = 0 the inputs must be the reader's own
+/// vectors (h.z is then exact); otherwise they may differ from them by ~1e-15 and h.z is guarded
+/// too.
 #[inline]
-fn fast_bin(wi: Vec3, wo: Vec3) -> Option<Bin> {
+fn fast_bin(wi: Vec3, wo: Vec3, hz_guard: f64) -> Option<Bin> {
     // h.z exactly as the reader computes it; everything else only to within the guard band.
     let hr = Vec3::new((wi.x + wo.x) / 2.0, (wi.y + wo.y) / 2.0, (wi.z + wo.z) / 2.0);
     let rr2 = hr.x * hr.x + hr.y * hr.y;
@@ -300,6 +393,10 @@ fn fast_bin(wi: Vec3, wo: Vec3) -> Option<Bin> {
     }
     let t = thresholds();
     let theta_h = search(&t.theta_h, hz);
+    if hz_guard > 0.0 && ((hz - t.theta_h[theta_h]).abs() < hz_guard || (hz - t.theta_h[theta_h + 1]).abs() < hz_guard)
+    {
+        return None;
+    }
     let rr = rr2.sqrt();
     let r = rr / len_h;
     if !(r > 1e-6) {
@@ -325,7 +422,7 @@ fn fast_bin(wi: Vec3, wo: Vec3) -> Option<Bin> {
     let v = angle_upper(dx * sign, dy * sign) * (PHI_D_RES as f64 / PI);
     // Within (approximation error + 2 guard / rho) of a boundary, in bins, times rho.
     let margin_rho = (ANGLE_APPROX_ERROR * rho + 2.0 * guard) * (PHI_D_RES as f64 / PI);
-    let k = v.floor();
+    let k = v as u32 as f64; // v > 0: truncation is floor
     if (v - k) * rho < margin_rho || (k + 1.0 - v) * rho < margin_rho {
         return None;
     }
@@ -430,6 +527,13 @@ impl MerlTable {
     #[inline]
     pub fn lookup_raw(&self, wi: Vec3, wo: Vec3) -> Rgb {
         let s = self.values[bin_of(wi, wo).index()];
+        Rgb::new(s[0] as f64 * SCALE[0], s[1] as f64 * SCALE[1], s[2] as f64 * SCALE[2])
+    }
+
+    /// MERL's `lookup_brdf_val` interface: the raw value for incident angles (theta_in, phi_in)
+    /// and outgoing angles (theta_out, phi_out), converted to vectors as the reader does.
+    pub fn lookup_angles(&self, theta_in: f64, phi_in: f64, theta_out: f64, phi_out: f64) -> Rgb {
+        let s = self.values[bin_of_angles(theta_in, phi_in, theta_out, phi_out).index()];
         Rgb::new(s[0] as f64 * SCALE[0], s[1] as f64 * SCALE[1], s[2] as f64 * SCALE[2])
     }
 
@@ -754,12 +858,23 @@ mod tests {
         for _ in 0..200_000 {
             let wi = sample_uniform_hemisphere(s.next_2d());
             let wo = sample_uniform_hemisphere(s.next_2d());
-            if fast_bin(wi, wo).is_none() {
+            if fast_bin(wi, wo, 0.0).is_none() {
                 fallbacks += 1;
             }
             assert_eq!(bin_of(wi, wo), reference_bin(wi, wo), "wi {wi} wo {wo}");
         }
         assert!(fallbacks < 2000, "{fallbacks} fallbacks");
+    }
+
+    #[test]
+    fn polynomial_sin_cos_is_within_a_few_ulps() {
+        let mut s = Sampler::new(2, 2);
+        for _ in 0..200_000 {
+            let x = (s.next_1d() - 0.5) * 40.0;
+            let (a, b) = sin_cos_approx(x).unwrap();
+            assert!((a - x.sin()).abs() <= 4e-16 && (b - x.cos()).abs() <= 4e-16, "{x}");
+        }
+        assert!(sin_cos_approx(f64::NAN).is_none() && sin_cos_approx(1e7).is_none());
     }
 
     #[test]
