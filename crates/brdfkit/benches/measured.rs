@@ -181,6 +181,15 @@ fn compare_with_reference(fx: &Fixture) {
     let vectors =
         |r: std::ops::Range<usize>| dirs[r].iter().map(|&(wi, wo)| bxdf.f(wo, wi, TransportMode::Radiance)[0]).sum();
     let from_angles = |r: std::ops::Range<usize>| lookup_angles(&fx.table, &angles[r]);
+    let batch_angles = |r: std::ops::Range<usize>| {
+        let mut out = vec![brdfkit::Rgb::ZERO; 4096];
+        let mut sum = 0.0;
+        for c in angles[r].chunks(4096) {
+            fx.table.lookup_angles_batch(c, &mut out[..c.len()]);
+            sum += out[..c.len()].iter().map(|v| v[0]).sum::<f64>();
+        }
+        sum
+    };
     for threads in [1usize, 2] {
         let out = std::process::Command::new(&bin)
             .args([fx.table_path.to_str().unwrap(), &n.to_string(), &threads.to_string()])
@@ -193,10 +202,12 @@ fn compare_with_reference(fx: &Fixture) {
         let c_index: u64 = field("index_checksum:").parse().unwrap_or(0);
         let ours_v = rate(threads, n, &vectors);
         let ours_a = rate(threads, n, &from_angles);
+        let ours_b = rate(threads, n, &batch_angles);
         println!(
-            "measured/compare threads={threads}: C reference (gcc -O2) {c_rate:.3e} lookups/s; brdfkit BxDF f(wo, wi) {ours_v:.3e} ({:.2}x); brdfkit from angles {ours_a:.3e} ({:.2}x); bins agree on 1e6 inputs: {}",
+            "measured/compare threads={threads}: C reference (gcc -O2) {c_rate:.3e} lookups/s; brdfkit BxDF f(wo, wi) {ours_v:.3e} ({:.2}x); brdfkit from angles {ours_a:.3e} ({:.2}x); brdfkit from angles, batch {ours_b:.3e} ({:.2}x); bins agree on 1e6 inputs: {}",
             ours_v / c_rate,
             ours_a / c_rate,
+            ours_b / c_rate,
             c_index == index_sum
         );
     }

@@ -439,3 +439,23 @@ fn lookup_matches_the_reference_at_bin_boundaries() {
         assert_eq!(merl::bin_of_angles(ti, pi, to, po).index(), want, "bin boundary, angles");
     }
 }
+
+#[test]
+fn batch_lookups_equal_single_lookups() {
+    let t = gold_table();
+    let mut s = Sampler::new(41, 1);
+    let angles: Vec<[f64; 4]> = (0..10_000)
+        .map(|_| [s.next_1d().acos(), s.next_1d() * 7.0, s.next_1d().acos(), s.next_1d() * 7.0 - 3.0])
+        .collect();
+    let mut out = vec![Rgb::ZERO; angles.len()];
+    t.lookup_angles_batch(&angles, &mut out);
+    let wi: Vec<Vec3> = angles.iter().map(|a| merl::reference_direction(a[0], a[1])).collect();
+    let wo: Vec<Vec3> = angles.iter().map(|a| merl::reference_direction(a[2], a[3])).collect();
+    let mut out2 = vec![Rgb::ZERO; angles.len()];
+    t.lookup_raw_batch(&wi, &wo, &mut out2);
+    for (k, a) in angles.iter().enumerate() {
+        let want = ref_lookup(t, a[0], a[1], a[2], a[3]);
+        assert_eq!(out[k], want);
+        assert_eq!(out2[k], want);
+    }
+}

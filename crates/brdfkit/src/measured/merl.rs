@@ -328,8 +328,8 @@ fn sin_cos_approx(x: f64) -> Option<(f64, f64)> {
     if !(x.abs() < 1_048_576.0) {
         return None;
     }
-    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
-    const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
+    const PIO2_1: f64 = 1.570_796_326_734_125_6; // 0x1.921fb544p+0: the first 33 bits of pi/2
+    const PIO2_1T: f64 = 6.077_100_506_506_192e-11; // pi/2 - PIO2_1
     // Round to nearest by truncation (a conversion instruction rather than a libm call).
     let k = ((x * std::f64::consts::FRAC_2_PI) + 0.5f64.copysign(x)) as i64 as f64;
     let r = (x - k * PIO2_1) - k * PIO2_1T;
@@ -535,6 +535,38 @@ impl MerlTable {
     pub fn lookup_angles(&self, theta_in: f64, phi_in: f64, theta_out: f64, phi_out: f64) -> Rgb {
         let s = self.values[bin_of_angles(theta_in, phi_in, theta_out, phi_out).index()];
         Rgb::new(s[0] as f64 * SCALE[0], s[1] as f64 * SCALE[1], s[2] as f64 * SCALE[2])
+    }
+
+    /// [`Self::lookup_raw`] for many pairs: bins are found a block at a time and then gathered,
+    /// so that the table reads of a block overlap. The slices must have the same length.
+    pub fn lookup_raw_batch(&self, wi: &[Vec3], wo: &[Vec3], out: &mut [Rgb]) {
+        assert!(wi.len() == wo.len() && wo.len() == out.len(), "lookup_raw_batch: slices of different lengths");
+        self.gather(out, |k| bin_of(wi[k], wo[k]));
+    }
+
+    /// [`Self::lookup_angles`] for many (theta_in, phi_in, theta_out, phi_out), as
+    /// [`Self::lookup_raw_batch`].
+    pub fn lookup_angles_batch(&self, angles: &[[f64; 4]], out: &mut [Rgb]) {
+        assert!(angles.len() == out.len(), "lookup_angles_batch: slices of different lengths");
+        self.gather(out, |k| {
+            let a = angles[k];
+            bin_of_angles(a[0], a[1], a[2], a[3])
+        });
+    }
+
+    #[inline]
+    fn gather(&self, out: &mut [Rgb], bin: impl Fn(usize) -> Bin) {
+        const BLOCK: usize = 64;
+        let mut idx = [0usize; BLOCK];
+        for (b, chunk) in out.chunks_mut(BLOCK).enumerate() {
+            for (j, slot) in idx.iter_mut().enumerate().take(chunk.len()) {
+                *slot = bin(b * BLOCK + j).index();
+            }
+            for (o, &i) in chunk.iter_mut().zip(&idx) {
+                let s = self.values[i];
+                *o = Rgb::new(s[0] as f64 * SCALE[0], s[1] as f64 * SCALE[1], s[2] as f64 * SCALE[2]);
+            }
+        }
     }
 
     /// The value of the nearest bin (MERL's lookup), None where it is missing.
