@@ -967,8 +967,9 @@ impl MaterialDesc {
                         )
                     })?),
                 };
-                let m = Measured::load(&resolve_path(file, base), format, MeasuredOptions { interpolate: *interpolate })
-                    .map_err(|e| err(&join(path, "file"), e.to_string()))?;
+                let m =
+                    Measured::load(&resolve_path(file, base), format, MeasuredOptions { interpolate: *interpolate })
+                        .map_err(|e| err(&join(path, "file"), e.to_string()))?;
                 if *interpolate && !matches!(m, Measured::Table(_)) {
                     return Err(err(&join(path, "interpolate"), "interpolation applies to MERL tables only"));
                 }
