@@ -128,6 +128,16 @@ pub const MODELS: &[ModelInfo] = &[
         example: r#"{"type":"ward","diffuse":0.1,"specular":0.2,"alpha_x":0.05,"alpha_y":0.3}"#,
     },
     ModelInfo {
+        name: "measured",
+        summary: "measured data: a MERL .binary table (Matusik et al. 2003) or irregular samples (.brdf, .csv)",
+        params: &[
+            ("file", "data file, relative to the description's folder: .binary, .brdf or .csv"),
+            ("format", "merl | cornell | csv; default from the extension"),
+            ("interpolate", "bool, default false: interpolate between MERL bins instead of the nearest-bin lookup"),
+        ],
+        example: r#"{"type":"measured","file":"../shared/data/brdfs/cornell/acryl_blue.brdf"}"#,
+    },
+    ModelInfo {
         name: "mix",
         summary: "weighted sum of materials, sampled in proportion to the weights",
         params: &[("components", "non-empty list of {weight: number or RGB >= 0, bsdf: material}")],

@@ -13,10 +13,12 @@ fn error_of(json: &str) -> String {
 
 #[test]
 fn every_model_example_builds_and_round_trips() {
+    // Examples are written for the repository root (measured data lives beside it).
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
     for m in MODELS {
         let d = MaterialDesc::from_json_str(m.example).unwrap_or_else(|e| panic!("{}: {e}", m.name));
         assert_eq!(d.type_name(), m.name);
-        d.build().unwrap_or_else(|e| panic!("{}: {e}", m.name));
+        d.build_with_base(Some(root)).unwrap_or_else(|e| panic!("{}: {e}", m.name));
         let again = MaterialDesc::from_json_str(&d.to_json()).unwrap();
         assert_eq!(again, d, "{} round trip", m.name);
     }

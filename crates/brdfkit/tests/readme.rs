@@ -31,7 +31,10 @@ fn every_material_in_the_readme_builds() {
     for part in r.split('`').skip(1).step_by(2) {
         let is_material = MODELS.iter().any(|m| part.starts_with(&format!("{{\"type\":\"{}\"", m.name)));
         if is_material && !part.contains("..") {
-            MaterialDesc::from_json_str(part).and_then(|d| d.build()).unwrap_or_else(|e| panic!("{part}: {e}"));
+            let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+            MaterialDesc::from_json_str(part)
+                .and_then(|d| d.build_with_base(Some(root)))
+                .unwrap_or_else(|e| panic!("{part}: {e}"));
             n += 1;
         }
     }

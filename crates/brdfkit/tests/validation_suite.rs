@@ -108,6 +108,12 @@ fn configurations() -> Vec<String> {
     for (ax, ay) in [(0.05, 0.05), (0.15, 0.15), (0.3, 0.3), (0.05, 0.2), (0.3, 0.1)] {
         v.push(format!(r#"{{"type":"ward","diffuse":0.3,"specular":0.15,"alpha_x":{ax},"alpha_y":{ay}}}"#));
     }
+    // Measured data: the Cornell irregular samples (MERL tables are validated in measured_*.rs).
+    let cornell = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/brdfs/cornell");
+    assert!(std::path::Path::new(cornell).is_dir(), "measured data missing: expected {cornell}");
+    for f in ["acryl_blue", "garnet_red"] {
+        v.push(format!(r#"{{"type":"measured","file":"{cornell}/{f}.brdf"}}"#));
+    }
     v.push(
         r#"{"type":"mix","components":[{"weight":0.5,"bsdf":{"type":"lambertian","reflectance":0.8}},{"weight":0.5,"bsdf":{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Cu"}}}]}"#
             .into(),
