@@ -25,24 +25,32 @@ use std::path::Path;
 /// (stored together: a lookup reads both from the same cache line).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(16))]
-struct Texel {
-    rgb: [f32; 3],
+pub(crate) struct Texel {
+    pub(crate) rgb: [f32; 3],
     /// Density in (u, v) of the cell spanning this texel and the next one right and down
     /// (integrating to 1 over the unit square); 0 on the last row.
-    pdf: f32,
+    pub(crate) pdf: f32,
+}
+
+/// An entry of an alias table: the probability of keeping this entry, else its alias.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub(crate) struct Alias {
+    pub(crate) p: f32,
+    pub(crate) alias: u32,
 }
 
 /// A latitude-longitude environment map with its sampling distribution.
 #[derive(Clone, Debug)]
 pub struct EnvMap {
-    width: usize,
-    height: usize,
+    pub(crate) width: usize,
+    pub(crate) height: usize,
     /// Pixels, row-major, with one extra column (a copy of column 0) for wrapping.
-    texels: Vec<Texel>,
-    /// Alias table over the H - 1 rows of cells: acceptance probability and alias.
-    rows: Vec<(f32, u32)>,
+    pub(crate) texels: Vec<Texel>,
+    /// Alias table over the H - 1 rows of cells.
+    pub(crate) rows: Vec<Alias>,
     /// One alias table over the W cells of each row, row after row.
-    cols: Vec<(f32, u32)>,
+    pub(crate) cols: Vec<Alias>,
     name: String,
 }
 
@@ -54,12 +62,12 @@ fn lum(c: [f32; 3]) -> f64 {
 
 /// Pick an entry of an alias table with `u` in [0, 1); returns it and `u` remapped to [0, 1).
 #[inline]
-fn alias_pick(table: &[(f32, u32)], u: f64) -> (usize, f64) {
+fn alias_pick(table: &[Alias], u: f64) -> (usize, f64) {
     let n = table.len();
     let s = u * n as f64;
     let idx = (s as usize).min(n - 1);
     let frac = s - idx as f64;
-    let (p, a) = table[idx];
+    let Alias { p, alias: a } = table[idx];
     let p = p as f64;
     if frac < p { (idx, frac / p) } else { (a as usize, ((frac - p) / (1.0 - p)).clamp(0.0, 1.0)) }
 }
@@ -273,19 +281,19 @@ impl EnvMap {
 }
 
 /// Vose's stable construction of Walker's alias table.
-fn build_alias(weights: &[f64]) -> Vec<(f32, u32)> {
+fn build_alias(weights: &[f64]) -> Vec<Alias> {
     let n = weights.len();
     let total: f64 = weights.iter().sum();
     if !(total > 0.0) {
         // Never selected; any valid table will do.
-        return (0..n).map(|i| (1.0, i as u32)).collect();
+        return (0..n).map(|i| Alias { p: 1.0, alias: i as u32 }).collect();
     }
     let mut scaled: Vec<f64> = weights.iter().map(|w| w / total * n as f64).collect();
-    let mut table = vec![(1.0f32, 0u32); n];
+    let mut table = vec![Alias { p: 1.0, alias: 0 }; n];
     let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| scaled[i] < 1.0);
     while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
         small.pop();
-        table[s] = (scaled[s] as f32, l as u32);
+        table[s] = Alias { p: scaled[s] as f32, alias: l as u32 };
         scaled[l] = (scaled[l] + scaled[s]) - 1.0;
         if scaled[l] < 1.0 {
             large.pop();
@@ -293,7 +301,7 @@ fn build_alias(weights: &[f64]) -> Vec<(f32, u32)> {
         }
     }
     for i in large.into_iter().chain(small) {
-        table[i] = (1.0, i as u32);
+        table[i] = Alias { p: 1.0, alias: i as u32 };
     }
     table
 }

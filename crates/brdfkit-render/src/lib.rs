@@ -12,7 +12,12 @@ pub mod font;
 pub mod image;
 pub mod plot;
 pub mod render;
+pub mod samples;
 pub mod scene;
+#[cfg(target_arch = "x86_64")]
+mod packet;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 
 pub use env::EnvMap;
 pub use image::{Image, ToneMap};

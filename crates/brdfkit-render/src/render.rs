@@ -1,14 +1,14 @@
 //! The integrators and the tiled, parallel render loop.
 //!
-//! Every pixel draws its random numbers from its own stream (`Sampler::new(seed, pixel index)`),
-//! so an image depends only on the scene, the settings and the seed, never on the number of
-//! threads or the order in which tiles finish.
+//! Every random number is a function of the seed, the pixel, the sample and the dimension
+//! (`samples`), so an image depends only on the scene, the settings and the seed, never on the
+//! number of threads or the order in which tiles finish.
 
 use crate::Error;
 use crate::image::Image;
+use crate::samples::{BSDF, COMPONENT, LIGHT, PixelKeys, ROULETTE, SampleNumbers, bounce_dim};
 use crate::scene::{Light, Scene, sphere_frame};
-use brdfkit::math::ONE_MINUS_EPSILON;
-use brdfkit::sampling::{Sampler, power_heuristic};
+use brdfkit::sampling::power_heuristic;
 use brdfkit::{Rgb, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -54,8 +54,9 @@ pub struct Settings {
     /// lighting, 3 adds one bounce.
     pub max_depth: usize,
     pub seed: u64,
-    /// Stratify the pixel position and the first light and BSDF samples when `spp` is a square
-    /// (the default); otherwise every sample is independent, as Mitsuba's `independent` sampler.
+    /// Stratify the pixel position and the first light and BSDF samples (scrambled Sobol'
+    /// points, see `samples`; the default); otherwise every sample is independent, as with
+    /// Mitsuba's `independent` sampler.
     pub stratify: bool,
 }
 
@@ -118,7 +119,41 @@ pub fn tile_count(width: usize, height: usize) -> usize {
 
 /// Render the scene on the current rayon thread pool. `progress`, when given, is incremented
 /// once per finished tile (`tile_count` in all).
+///
+/// Scenes that the vectorised path integrator supports (an environment without point or
+/// directional lights, Lambertian and GGX microfacet materials) are rendered sixteen samples at
+/// a time in single precision where the CPU has AVX-512; every other scene, and other CPUs,
+/// take the scalar path of `render_scalar`. Both compute the same estimator with the same
+/// random numbers.
 pub fn render(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>) -> Result<Rendered, Error> {
+    render_impl(scene, settings, progress, true)
+}
+
+/// `render` on the scalar, double-precision path for every scene (the reference of the
+/// vectorised path).
+pub fn render_scalar(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>) -> Result<Rendered, Error> {
+    render_impl(scene, settings, progress, false)
+}
+
+/// Whether `render` takes the vectorised path for this scene on this CPU.
+pub fn is_vectorised(scene: &Scene, settings: &Settings) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        crate::packet::Packet::new(scene, settings).is_some()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (scene, settings);
+        false
+    }
+}
+
+fn render_impl(
+    scene: &Scene,
+    settings: &Settings,
+    progress: Option<&AtomicUsize>,
+    vectorise: bool,
+) -> Result<Rendered, Error> {
     let (w, h) = (scene.camera.width, scene.camera.height);
     settings.validate(w, h)?;
     for s in &scene.spheres {
@@ -129,6 +164,17 @@ pub fn render(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>
             return Err(Error::new("every sphere needs a finite centre and a positive radius"));
         }
     }
+    #[cfg(target_arch = "x86_64")]
+    let packet = if vectorise { crate::packet::Packet::new(scene, settings) } else { None };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = vectorise;
+    let pixel = |x: usize, y: usize| {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(p) = &packet {
+            return p.render_pixel(x, y);
+        }
+        render_pixel(scene, settings, x, y)
+    };
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     type Tile = (usize, Vec<[f32; 3]>, Vec<[f32; 3]>);
     let tiles: Vec<Tile> = (0..tx * ty)
@@ -140,7 +186,7 @@ pub fn render(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>
             let mut var = Vec::with_capacity(mean.capacity());
             for y in y0..y1 {
                 for x in x0..x1 {
-                    let (m, v) = render_pixel(scene, settings, x, y);
+                    let (m, v) = pixel(x, y);
                     mean.push(m);
                     var.push(v);
                 }
@@ -168,49 +214,29 @@ pub fn render(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>
 fn render_pixel(scene: &Scene, settings: &Settings, x: usize, y: usize) -> ([f32; 3], [f32; 3]) {
     let cam = &scene.camera;
     let index = (y * cam.width + x) as u64;
-    let mut sampler = Sampler::new(settings.seed, index);
+    let keys = PixelKeys::new(settings.seed, index);
     let n = settings.spp;
     let mut sum = [0.0f64; 3];
     let mut sum2 = [0.0f64; 3];
     let side = (n as f64).sqrt().ceil() as usize;
-    // With a square number of samples, the pixel position and the first light and BSDF samples
-    // are stratified: each of the side x side strata gets one sample, the strata visited in an
-    // independent random order per dimension pair (a shuffled jittered grid), so that the
-    // dimensions stay uncorrelated.
-    let stratified = settings.stratify && side * side == n && n > 1 && settings.integrator != Integrator::Local;
-    let perms: [Vec<u32>; 4] =
-        if stratified { std::array::from_fn(|_| shuffled(n, &mut sampler)) } else { Default::default() };
-    let stratum = |k: usize, i: usize, sampler: &mut Sampler| -> Vec2 {
-        let s = perms[k][i] as usize;
-        let (a, b) = (s % side, s / side);
-        Vec2::new((a as f64 + sampler.next_1d()) / side as f64, (b as f64 + sampler.next_1d()) / side as f64)
-            .min(Vec2::splat(ONE_MINUS_EPSILON))
-    };
+    // The pixel position and the first light and BSDF samples are stratified (scrambled
+    // Sobol' points, see `samples`) unless independent samples are asked for.
+    let stratified = settings.stratify && n > 1;
     for i in 0..n {
+        let s = SampleNumbers::new(keys, i as u32, n as u32, stratified);
         let (jx, jy) = if settings.integrator == Integrator::Local {
             // A fixed grid of positions: the centre for one sample.
             let (a, b) = (i % side, i / side);
             let rows = n.div_ceil(side);
             ((a as f64 + 0.5) / side as f64, (b as f64 + 0.5) / rows as f64)
-        } else if stratified {
-            let p = stratum(0, i, &mut sampler);
-            (p.x, p.y)
         } else {
-            (sampler.next_1d(), sampler.next_1d())
-        };
-        let first = if stratified {
-            let light = stratum(1, i, &mut sampler);
-            let bsdf = stratum(2, i, &mut sampler);
-            let uc = ((perms[3][i] as f64 + sampler.next_1d()) / n as f64).min(ONE_MINUS_EPSILON);
-            Some(FirstBounce { light, uc, bsdf })
-        } else {
-            None
+            s.get_2d(0)
         };
         let d = cam.ray_direction(x as f64 + jx, y as f64 + jy);
         let l = match settings.integrator {
             Integrator::Local => li_local(scene, cam.position, d),
-            Integrator::Direct => li_path(scene, cam.position, d, 2, &mut sampler, first),
-            Integrator::Path => li_path(scene, cam.position, d, settings.max_depth, &mut sampler, first),
+            Integrator::Direct => li_path(scene, cam.position, d, 2, &s),
+            Integrator::Path => li_path(scene, cam.position, d, settings.max_depth, &s),
         };
         // A non-finite sample (which the models avoid) would poison the pixel: count it as zero.
         let l = if l.is_finite() { l } else { Rgb::ZERO };
@@ -219,6 +245,11 @@ fn render_pixel(scene: &Scene, settings: &Settings, x: usize, y: usize) -> ([f32
             sum2[c] += l[c] * l[c];
         }
     }
+    finish_pixel(n, sum, sum2)
+}
+
+/// The mean and the variance of the mean from the sums of `n` samples and of their squares.
+pub(crate) fn finish_pixel(n: usize, sum: [f64; 3], sum2: [f64; 3]) -> ([f32; 3], [f32; 3]) {
     let nf = n as f64;
     let mut mean = [0.0f32; 3];
     let mut var = [0.0f32; 3];
@@ -228,24 +259,6 @@ fn render_pixel(scene: &Scene, settings: &Settings, x: usize, y: usize) -> ([f32
         var[c] = if n > 1 { ((sum2[c] / nf - m * m).max(0.0) / (nf - 1.0)) as f32 } else { 0.0 };
     }
     (mean, var)
-}
-
-/// The canonical samples of the first vertex of a path, when they are stratified.
-#[derive(Clone, Copy, Debug)]
-struct FirstBounce {
-    light: Vec2,
-    uc: f64,
-    bsdf: Vec2,
-}
-
-/// A random permutation of 0..n (Fisher-Yates).
-fn shuffled(n: usize, sampler: &mut Sampler) -> Vec<u32> {
-    let mut v: Vec<u32> = (0..n as u32).collect();
-    for i in (1..n).rev() {
-        let j = ((sampler.next_1d() * (i + 1) as f64) as usize).min(i);
-        v.swap(i, j);
-    }
-    v
 }
 
 /// The background seen along a camera ray that hits nothing.
@@ -285,14 +298,7 @@ fn li_local(scene: &Scene, o: Vec3, d: Vec3) -> Rgb {
 }
 
 /// Path tracing with next-event estimation: radiance along the camera ray `o + t d`.
-fn li_path(
-    scene: &Scene,
-    o: Vec3,
-    d: Vec3,
-    max_depth: usize,
-    sampler: &mut Sampler,
-    first: Option<FirstBounce>,
-) -> Rgb {
+fn li_path(scene: &Scene, o: Vec3, d: Vec3, max_depth: usize, sampler: &SampleNumbers) -> Rgb {
     let mut l = Rgb::ZERO;
     let mut beta = Rgb::ONE;
     let (mut o, mut d) = (o, d);
@@ -319,8 +325,11 @@ fn li_path(
         let bsdf = &scene.materials[scene.spheres[hit.sphere].material];
         let frame = sphere_frame(hit.normal);
         let wo = frame.to_local(-d);
-        let stratified = if depth == 0 { first } else { None };
-        let u_light = stratified.map_or_else(|| sampler.next_2d(), |f| f.light);
+        let dims = bounce_dim(depth);
+        let u_light = {
+            let (a, b) = sampler.get_2d(dims + LIGHT);
+            Vec2::new(a, b)
+        };
         if bsdf.flags().has_non_specular() {
             // Environment sample.
             if let Some(env) = &scene.env
@@ -352,9 +361,10 @@ fn li_path(
                 }
             }
         }
-        let (uc, u) = match stratified {
-            Some(f) => (f.uc, f.bsdf),
-            None => (sampler.next_1d(), sampler.next_2d()),
+        let uc = sampler.get_f64(dims + COMPONENT);
+        let u = {
+            let (a, b) = sampler.get_2d(dims + BSDF);
+            Vec2::new(a, b)
         };
         let Some(s) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
             break;
@@ -371,7 +381,7 @@ fn li_path(
         depth += 1;
         if depth >= 5 {
             let q = beta.max_component().min(0.95);
-            if sampler.next_1d() >= q {
+            if sampler.get_f64(dims + ROULETTE) >= q {
                 break;
             }
             beta /= q;

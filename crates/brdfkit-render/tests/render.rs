@@ -204,3 +204,65 @@ fn bad_settings_are_rejected() {
     let empty = Scene::single(bsdf(r#"{"type":"lambertian","reflectance":0.5}"#), None, 0, 8);
     assert!(render(&empty, &Settings::default(), None).unwrap_err().to_string().contains("image size"));
 }
+
+#[test]
+fn vectorised_path_agrees_with_the_scalar_path() {
+    // The vectorised integrator (single precision, sixteen samples at a time) draws the same
+    // random numbers as the scalar one, so the two images agree pixel by pixel up to rounding
+    // (and the rare sample that rounding sends another way).
+    let materials = [
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#,
+        r#"{"type":"lambertian","reflectance":[0.8,0.5,0.2]}"#,
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha_x":0.05,"alpha_y":0.4},"masking":"smith-correlated","fresnel":{"type":"schlick","r0":[0.9,0.6,0.3]}}"#,
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.6},"fresnel":{"type":"dielectric","eta":1.5}}"#,
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.002},"fresnel":{"type":"none"}}"#,
+    ];
+    let env = Some(Arc::new(EnvMap::studio(64)));
+    let mut scenes: Vec<(String, Scene)> =
+        materials.iter().map(|m| (m.to_string(), Scene::single(bsdf(m), env.clone(), 24, 24))).collect();
+    scenes.push(("grid".into(), Scene::grid(materials.iter().map(|m| bsdf(m)).collect(), 3, 16, env.clone())));
+    for (name, scene) in &scenes {
+        for (stratify, spp, depth) in [(true, 64, 3), (false, 20, 6)] {
+            let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 4, stratify };
+            if !brdfkit_render::render::is_vectorised(scene, &settings) {
+                eprintln!("no vectorised path on this CPU");
+                return;
+            }
+            let a = render(scene, &settings, None).unwrap();
+            let b = brdfkit_render::render::render_scalar(scene, &settings, None).unwrap();
+            let (ma, mb) = (a.image.mean(), b.image.mean());
+            let mut close = 0;
+            for (p, q) in a.image.data.iter().zip(&b.image.data) {
+                if (0..3).all(|c| (p[c] - q[c]).abs() <= 1e-4 * q[c].abs().max(1e-2)) {
+                    close += 1;
+                }
+            }
+            let n = a.image.data.len();
+            for c in 0..3 {
+                assert!((ma[c] / mb[c] - 1.0).abs() < 2e-4, "{name}: channel {c} mean {} vs {}", ma[c], mb[c]);
+            }
+            assert!(close as f64 >= 0.97 * n as f64, "{name} (stratified {stratify}): {close} of {n} pixels agree");
+        }
+    }
+}
+
+#[test]
+fn scenes_outside_the_vectorised_path_are_rendered_by_the_scalar_one() {
+    let env = Some(Arc::new(EnvMap::studio(32)));
+    let s = Settings::default();
+    let gold = r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#;
+    let mut lit = Scene::single(bsdf(gold), env.clone(), 8, 8);
+    lit.lights = vec![Light::Point { position: Vec3::new(0.0, 3.0, 3.0), intensity: Rgb::ONE }];
+    let glass = Scene::single(
+        bsdf(r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#),
+        env.clone(),
+        8,
+        8,
+    );
+    let dark = Scene::single(bsdf(gold), None, 8, 8);
+    for scene in [&lit, &glass, &dark] {
+        assert!(!brdfkit_render::render::is_vectorised(scene, &s));
+    }
+    let local = Settings { integrator: Integrator::Local, ..s };
+    assert!(!brdfkit_render::render::is_vectorised(&Scene::single(bsdf(gold), env, 8, 8), &local));
+}

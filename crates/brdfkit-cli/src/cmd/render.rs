@@ -189,15 +189,19 @@ pub fn with_progress<T: Send>(
     work: impl FnOnce(&AtomicUsize) -> Result<T> + Send,
 ) -> Result<T> {
     let done = AtomicUsize::new(0);
+    if quiet {
+        return work(&done);
+    }
     let finished = std::sync::atomic::AtomicBool::new(false);
     let start = Instant::now();
     std::thread::scope(|s| {
         let watcher = s.spawn(|| {
             let mut bar: Option<indicatif::ProgressBar> = None;
             while !finished.load(Ordering::Acquire) {
-                std::thread::sleep(Duration::from_millis(50));
-                if quiet {
-                    continue;
+                // Woken early when the work is done.
+                std::thread::park_timeout(Duration::from_millis(50));
+                if finished.load(Ordering::Acquire) {
+                    break;
                 }
                 if bar.is_none() && start.elapsed() > Duration::from_secs(1) {
                     bar = Some(common::progress(total as u64, quiet, what));
@@ -212,6 +216,7 @@ pub fn with_progress<T: Send>(
         });
         let r = work(&done);
         finished.store(true, Ordering::Release);
+        watcher.thread().unpark();
         let _ = watcher.join();
         r
     })
