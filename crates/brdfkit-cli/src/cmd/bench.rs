@@ -23,42 +23,6 @@ pub struct Args {
 /// Pairs handed to one task.
 const CHUNK: usize = 1 << 14;
 
-/// Pairs per block in the cache-resident measurement (96 KiB of directions).
-const BLOCK: usize = 4096;
-
-/// Evaluation throughput with the directions in cache: every thread draws fresh blocks of pairs
-/// (not timed) and evaluates them (timed); the per-thread rates add up. This measures the
-/// arithmetic of the BSDF rather than the memory bandwidth of streaming arrays.
-fn resident_rate(bsdf: &brdfkit::Bsdf, n: usize) -> f64 {
-    let threads = rayon::current_num_threads().max(1);
-    let per = n.div_ceil(threads);
-    (0..threads)
-        .into_par_iter()
-        .map(|t| {
-            let mut s = Sampler::new(11, t as u64);
-            let mut d: Vec<Vec<f32>> = (0..6).map(|_| vec![0f32; BLOCK]).collect();
-            let mut o: Vec<Vec<f32>> = (0..3).map(|_| vec![0f32; BLOCK]).collect();
-            let mut done = 0usize;
-            let mut secs = 0.0;
-            #[allow(clippy::needless_range_loop)]
-            while done < per {
-                for k in 0..BLOCK {
-                    let a = sample_uniform_hemisphere(s.next_2d());
-                    let b = sample_uniform_hemisphere(s.next_2d());
-                    (d[0][k], d[1][k], d[2][k]) = (a.x as f32, a.y as f32, a.z as f32);
-                    (d[3][k], d[4][k], d[5][k]) = (b.x as f32, b.y as f32, b.z as f32);
-                }
-                let [r, g, b] = &mut o[..] else { unreachable!() };
-                let t0 = Instant::now();
-                bsdf.f_batch([&d[0], &d[1], &d[2]], [&d[3], &d[4], &d[5]], TransportMode::Radiance, [r, g, b]);
-                secs += t0.elapsed().as_secs_f64();
-                done += BLOCK;
-            }
-            done as f64 / secs
-        })
-        .sum()
-}
-
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
     if a.n == 0 || a.n > 500_000_000 {
@@ -113,13 +77,9 @@ pub fn run(a: Args) -> Result<()> {
     let median = rates[rates.len() / 2];
     let best = rates[rates.len() - 1];
     let checksum: f64 = outs.iter().map(|v| v.iter().map(|&x| x as f64).sum::<f64>()).sum();
-    drop(outs);
-    drop(dirs);
-    let resident = resident_rate(&bsdf, n);
     let mut out = common::stdout();
     writeln!(out, "evals_per_second: {median:.4e}")?;
     writeln!(out, "best_evals_per_second: {best:.4e}")?;
-    writeln!(out, "cache_resident_evals_per_second: {resident:.4e}")?;
     writeln!(out, "pairs: {n}")?;
     writeln!(out, "repetitions: {}", a.reps)?;
     writeln!(out, "threads: {}", rayon::current_num_threads())?;
