@@ -18,6 +18,7 @@
 use crate::Error;
 use crate::image::Image;
 use brdfkit::{Rgb, Vec2, Vec3};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -40,17 +41,40 @@ pub(crate) struct Alias {
     pub(crate) alias: u32,
 }
 
+/// An entry of a row's alias table over its cells, in 32 bits: the alias column in the low
+/// 16 bits, the probability of keeping this cell in units of 1/65535 in the high 16.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(transparent)]
+pub(crate) struct CellAlias(pub(crate) u32);
+
+/// The unit of `CellAlias` probabilities.
+pub(crate) const CELL_P_UNIT: f64 = 65535.0;
+
+impl CellAlias {
+    #[inline]
+    fn p(self) -> f64 {
+        (self.0 >> 16) as f64 / CELL_P_UNIT
+    }
+    #[inline]
+    fn alias(self) -> usize {
+        (self.0 & 0xffff) as usize
+    }
+}
+
+/// Widest map whose columns `CellAlias` can name.
+pub const MAX_WIDTH: usize = 1 << 16;
+
 /// A latitude-longitude environment map with its sampling distribution.
 #[derive(Clone, Debug)]
 pub struct EnvMap {
     pub(crate) width: usize,
     pub(crate) height: usize,
     /// Pixels, row-major, with one extra column (a copy of column 0) for wrapping.
-    pub(crate) texels: Vec<Texel>,
+    pub(crate) texels: Table<Texel>,
     /// Alias table over the H - 1 rows of cells.
     pub(crate) rows: Vec<Alias>,
     /// One alias table over the W cells of each row, row after row.
-    pub(crate) cols: Vec<Alias>,
+    pub(crate) cols: Table<CellAlias>,
     name: String,
 }
 
@@ -62,31 +86,178 @@ fn lum(c: [f32; 3]) -> f64 {
 
 /// Pick an entry of an alias table with `u` in [0, 1); returns it and `u` remapped to [0, 1).
 #[inline]
-fn alias_pick(table: &[Alias], u: f64) -> (usize, f64) {
-    let n = table.len();
+fn alias_pick(n: usize, entry: impl Fn(usize) -> (f64, usize), u: f64) -> (usize, f64) {
     let s = u * n as f64;
     let idx = (s as usize).min(n - 1);
     let frac = s - idx as f64;
-    let Alias { p, alias: a } = table[idx];
-    let p = p as f64;
-    if frac < p { (idx, frac / p) } else { (a as usize, ((frac - p) / (1.0 - p)).clamp(0.0, 1.0)) }
+    let (p, a) = entry(idx);
+    if frac < p { (idx, frac / p) } else { (a, ((frac - p) / (1.0 - p)).clamp(0.0, 1.0)) }
+}
+
+/// The probability with which an alias table picks each of its entries.
+fn realised(n: usize, entry: impl Fn(usize) -> (f64, usize), out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(n, 0.0);
+    for i in 0..n {
+        let (p, a) = entry(i);
+        out[i] += p;
+        out[a] += 1.0 - p;
+    }
+    let inv = 1.0 / n as f64;
+    for v in out.iter_mut() {
+        *v *= inv;
+    }
+}
+
+/// Types whose all-zero bit pattern is a valid value.
+pub(crate) trait Zeroable: Copy + Default {}
+impl Zeroable for Texel {}
+impl Zeroable for CellAlias {}
+
+/// A fixed-size table of `T`, allocated zeroed on a 2 MiB boundary. The environment's tables
+/// are the random-access lookups of a render: on Linux their memory is asked for in huge pages
+/// (where the kernel allows it: transparent huge pages in `madvise` mode), which spares the
+/// misses of the translation buffer and most of the page faults of filling them.
+pub(crate) struct Table<T: Zeroable> {
+    ptr: std::ptr::NonNull<T>,
+    len: usize,
+}
+
+// SAFETY: a `Table` owns its elements like a `Vec`.
+unsafe impl<T: Zeroable + Send> Send for Table<T> {}
+// SAFETY: as above.
+unsafe impl<T: Zeroable + Sync> Sync for Table<T> {}
+
+impl<T: Zeroable> Table<T> {
+    /// The size of a huge page, and the alignment of the tables.
+    const HUGE: usize = 1 << 21;
+
+    fn bytes(len: usize) -> usize {
+        std::mem::size_of::<T>().checked_mul(len.max(1)).expect("table size").next_multiple_of(Self::HUGE)
+    }
+
+    /// `len` zeroed values.
+    pub(crate) fn zeroed(len: usize) -> Table<T> {
+        let bytes = Self::bytes(len);
+        #[cfg(target_os = "linux")]
+        // SAFETY: an anonymous private mapping (zero-filled, not yet touched), one huge page
+        // larger than needed so that a 2 MiB-aligned range of `bytes` lies within it; the rest
+        // is unmapped. The advice only changes how the pages are backed, not their contents.
+        let p = unsafe {
+            let map = libc::mmap(
+                std::ptr::null_mut(),
+                bytes + Self::HUGE,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            );
+            if map == libc::MAP_FAILED {
+                std::alloc::handle_alloc_error(std::alloc::Layout::from_size_align_unchecked(bytes, Self::HUGE));
+            }
+            let start = (map as usize).next_multiple_of(Self::HUGE);
+            let head = start - map as usize;
+            if head > 0 {
+                libc::munmap(map, head);
+            }
+            if Self::HUGE - head > 0 {
+                libc::munmap((start + bytes) as *mut libc::c_void, Self::HUGE - head);
+            }
+            libc::madvise(start as *mut libc::c_void, bytes, libc::MADV_HUGEPAGE);
+            start as *mut u8
+        };
+        #[cfg(not(target_os = "linux"))]
+        // SAFETY: the layout has a non-zero size.
+        let p = unsafe { std::alloc::alloc_zeroed(Self::layout(bytes)) };
+        let Some(ptr) = std::ptr::NonNull::new(p as *mut T) else {
+            std::alloc::handle_alloc_error(std::alloc::Layout::new::<T>())
+        };
+        Table { ptr, len }
+    }
+
+    #[cfg(not(target_os = "linux"))]
+    fn layout(bytes: usize) -> std::alloc::Layout {
+        std::alloc::Layout::from_size_align(bytes, std::mem::align_of::<T>()).expect("table size")
+    }
+}
+
+impl<T: Zeroable> Drop for Table<T> {
+    fn drop(&mut self) {
+        let bytes = Self::bytes(self.len);
+        #[cfg(target_os = "linux")]
+        // SAFETY: mapped in `zeroed` with this size.
+        unsafe {
+            libc::munmap(self.ptr.as_ptr() as *mut libc::c_void, bytes);
+        }
+        #[cfg(not(target_os = "linux"))]
+        // SAFETY: allocated in `zeroed` with this layout.
+        unsafe {
+            std::alloc::dealloc(self.ptr.as_ptr() as *mut u8, Self::layout(bytes))
+        }
+    }
+}
+
+impl<T: Zeroable> std::ops::Deref for Table<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        // SAFETY: `len` initialised (zeroed, `Zeroable`) values owned by the table.
+        unsafe { std::slice::from_raw_parts(self.ptr.as_ptr(), self.len) }
+    }
+}
+
+impl<T: Zeroable> std::ops::DerefMut for Table<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        // SAFETY: as in `deref`, borrowed mutably through `self`.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.as_ptr(), self.len) }
+    }
+}
+
+impl<T: Zeroable> Clone for Table<T> {
+    fn clone(&self) -> Table<T> {
+        let mut t = Table::zeroed(self.len);
+        t.copy_from_slice(self);
+        t
+    }
+}
+
+impl<T: Zeroable + PartialEq> PartialEq for Table<T> {
+    fn eq(&self, o: &Table<T>) -> bool {
+        **self == **o
+    }
+}
+
+impl<T: Zeroable> std::fmt::Debug for Table<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Table({} entries)", self.len)
+    }
+}
+
+/// The size checks of a lat-long map.
+fn check_size(w: usize, h: usize, name: &str) -> Result<(), Error> {
+    if w == 0 || h == 0 {
+        return Err(Error::new(format!("environment '{name}' has no pixels")));
+    }
+    if w != 2 * h {
+        return Err(Error::new(format!(
+            "environment '{name}' is {w}x{h}: a latitude-longitude map must be twice as wide as high"
+        )));
+    }
+    if h < 2 {
+        return Err(Error::new(format!("environment '{name}' must be at least 4x2 pixels")));
+    }
+    if w > MAX_WIDTH {
+        return Err(Error::new(format!(
+            "environment '{name}' is {w} pixels wide, more than the {MAX_WIDTH} supported"
+        )));
+    }
+    Ok(())
 }
 
 impl EnvMap {
     /// Build from a lat-long image (width = 2 x height). `name` is used in messages.
     pub fn from_image(image: &Image, name: &str) -> Result<EnvMap, Error> {
         let (w, h) = (image.width, image.height);
-        if w == 0 || h == 0 {
-            return Err(Error::new(format!("environment '{name}' has no pixels")));
-        }
-        if w != 2 * h {
-            return Err(Error::new(format!(
-                "environment '{name}' is {w}x{h}: a latitude-longitude map must be twice as wide as high"
-            )));
-        }
-        if h < 2 {
-            return Err(Error::new(format!("environment '{name}' must be at least 4x2 pixels")));
-        }
+        check_size(w, h, name)?;
         if let Some(i) = image.data.iter().position(|p| p.iter().any(|v| !v.is_finite() || *v < 0.0)) {
             return Err(Error::new(format!(
                 "environment '{name}' has a negative or non-finite pixel at x={}, y={}",
@@ -95,51 +266,83 @@ impl EnvMap {
             )));
         }
         let stride = w + 1;
-        let mut texels = Vec::with_capacity(stride * h);
-        for y in 0..h {
-            let row = &image.data[y * w..(y + 1) * w];
-            texels.extend(row.iter().map(|&rgb| Texel { rgb, pdf: 0.0 }));
-            texels.push(Texel { rgb: row[0], pdf: 0.0 });
-        }
+        let mut texels: Table<Texel> = Table::zeroed(stride * h);
+        texels.par_chunks_mut(stride).zip(image.data.par_chunks(w)).for_each(|(t, row)| {
+            for (t, &rgb) in t.iter_mut().zip(row) {
+                t.rgb = rgb;
+            }
+            t[w].rgb = row[0];
+        });
+        EnvMap::from_texels(texels, w, h, name)
+    }
+
+    /// Build the sampling tables over texels laid out as in `EnvMap::texels` (the wrapping
+    /// column filled in, radiance finite and non-negative), rows in parallel.
+    fn from_texels(mut texels: Table<Texel>, w: usize, h: usize, name: &str) -> Result<EnvMap, Error> {
+        let stride = w + 1;
+        let nrows = h - 1;
+        // Luminances in single precision: the weights only shape the sampling distribution,
+        // whose densities are computed from the tables themselves.
+        let mut lums = vec![0.0f32; stride * h];
+        lums.par_chunks_mut(stride).zip(texels.par_chunks(stride)).for_each(|(l, t)| {
+            for (l, t) in l.iter_mut().zip(t.iter()) {
+                *l = lum(t.rgb) as f32;
+            }
+        });
         // Cell (i, j) spans columns i..i+1 (wrapping) and rows j..j+1 of pixel centres; its
         // weight is its mean corner luminance times its solid angle (up to 2 pi / W).
-        let nrows = h - 1;
-        let mut weights = vec![0.0f64; w * nrows];
-        let mut row_sums = vec![0.0f64; nrows];
-        for j in 0..nrows {
+        let cell_weights = |j: usize, out: &mut Vec<f64>| -> f64 {
             let (c0, c1) = ((PI * j as f64 / nrows as f64).cos(), (PI * (j + 1) as f64 / nrows as f64).cos());
             let solid = c0 - c1;
-            for i in 0..w {
-                let l = lum(texels[j * stride + i].rgb)
-                    + lum(texels[j * stride + i + 1].rgb)
-                    + lum(texels[(j + 1) * stride + i].rgb)
-                    + lum(texels[(j + 1) * stride + i + 1].rgb);
-                weights[j * w + i] = 0.25 * l * solid;
-            }
-            row_sums[j] = weights[j * w..(j + 1) * w].iter().sum();
-        }
-        let total: f64 = row_sums.iter().sum();
+            let (top, bot) = (&lums[j * stride..(j + 1) * stride], &lums[(j + 1) * stride..(j + 2) * stride]);
+            out.clear();
+            out.extend((0..w).map(|i| 0.25 * ((top[i] + top[i + 1]) as f64 + (bot[i] + bot[i + 1]) as f64) * solid));
+            sum(out)
+        };
+        // The row sums, then (once the total is known) each row's densities and alias table,
+        // rows in parallel.
+        let row_sums: Vec<f64> =
+            (0..nrows).into_par_iter().map_init(Vec::new, |scratch, j| cell_weights(j, scratch)).collect();
+        let total = sum(&row_sums);
         if !(total > 0.0) {
             return Err(Error::new(format!("environment '{name}' is black everywhere")));
         }
-        let n = weights.len() as f64;
-        for j in 0..nrows {
-            for i in 0..w {
-                texels[j * stride + i].pdf = (weights[j * w + i] / total * n) as f32;
-            }
-        }
-        let rows = build_alias(&row_sums);
-        let mut cols = Vec::with_capacity(w * nrows);
-        for j in 0..nrows {
-            cols.extend(build_alias(&weights[j * w..(j + 1) * w]));
-        }
+        // Each texel's density is the probability with which the two tables pick its cell
+        // (the tables' probabilities are rounded, so that of a cell differs from its share of
+        // the weight by a few 1e-5 of the row's mean), over the cell's area in (u, v).
+        let mut rows = vec![Alias { p: 1.0, alias: 0 }; nrows];
+        build_alias_into(&row_sums, &mut rows, None, &mut AliasScratch::default());
+        let mut row_p = Vec::new();
+        realised(nrows, |j| (rows[j].p as f64, rows[j].alias as usize), &mut row_p);
+        let cells = (w * nrows) as f64;
+        let mut cols = Table::zeroed(w * nrows);
+        texels.par_chunks_mut(stride).zip(cols.par_chunks_mut(w)).enumerate().for_each_init(
+            || (Vec::new(), AliasScratch::default(), vec![Alias { p: 1.0, alias: 0 }; w], Vec::new()),
+            |(weights, aux, table, prob), (j, (t, crow))| {
+                cell_weights(j, weights);
+                build_alias_into(weights, table, Some(CELL_P_UNIT), aux);
+                for (c, a) in crow.iter_mut().zip(table.iter()) {
+                    *c = CellAlias(((a.p as f64 * CELL_P_UNIT).round() as u32) << 16 | a.alias);
+                }
+                realised(w, |i| (crow[i].p(), crow[i].alias()), prob);
+                for (t, p) in t.iter_mut().zip(prob.iter()) {
+                    t.pdf = (p * row_p[j] * cells) as f32;
+                }
+            },
+        );
         Ok(EnvMap { width: w, height: h, texels, rows, cols, name: name.to_string() })
     }
 
-    /// Read a lat-long OpenEXR file.
+    /// Read a lat-long OpenEXR file (the RGB channels of its first layer that has them, largest
+    /// resolution level; negative values read as zero).
     pub fn from_exr(path: &Path) -> Result<EnvMap, Error> {
+        let name = path.display().to_string();
+        if let Some((texels, w, h)) = read_exr_texels(path) {
+            return EnvMap::from_texels(texels, w, h, &name);
+        }
+        // Everything else, and every error, goes through the general reader.
         let img = Image::read_exr(path)?;
-        EnvMap::from_image(&img, &path.display().to_string())
+        EnvMap::from_image(&img, &name)
     }
 
     /// A constant environment of radiance `c` everywhere.
@@ -255,8 +458,9 @@ impl EnvMap {
     pub fn sample(&self, u: Vec2) -> Option<(Vec3, Rgb, f64)> {
         let w = self.width;
         let nrows = self.height - 1;
-        let (j, r) = alias_pick(&self.rows, u.x);
-        let (i, fx) = alias_pick(&self.cols[j * w..(j + 1) * w], r);
+        let (j, r) = alias_pick(nrows, |j| (self.rows[j].p as f64, self.rows[j].alias as usize), u.x);
+        let cols = &self.cols[j * w..(j + 1) * w];
+        let (i, fx) = alias_pick(w, |i| (cols[i].p(), cols[i].alias()), r);
         let fy = u.y;
         let mut uu = (i as f64 + 0.5 + fx) / w as f64;
         if uu >= 1.0 {
@@ -280,30 +484,177 @@ impl EnvMap {
     }
 }
 
-/// Vose's stable construction of Walker's alias table.
-fn build_alias(weights: &[f64]) -> Vec<Alias> {
+/// Scratch space of `build_alias_into`.
+#[derive(Default)]
+struct AliasScratch {
+    q: Vec<f64>,
+    idx: Vec<u32>,
+}
+
+/// Walker's alias table (Walker 1977) for `weights`, into `table` (as long as `weights`), by
+/// Vose's construction (1991): the entries below the mean are listed at the front and the
+/// others at the back (without branches), then each small entry takes the remainder of its
+/// probability from the current large one; a large entry that becomes small is paired next.
+/// With `unit`, the probabilities are rounded to multiples of 1 / unit as they are set, and the
+/// large entries give what the rounded values leave.
+fn build_alias_into(weights: &[f64], table: &mut [Alias], unit: Option<f64>, scratch: &mut AliasScratch) {
     let n = weights.len();
-    let total: f64 = weights.iter().sum();
-    if !(total > 0.0) {
-        // Never selected; any valid table will do.
-        return (0..n).map(|i| Alias { p: 1.0, alias: i as u32 }).collect();
+    let total = sum(weights);
+    for (i, t) in table.iter_mut().enumerate() {
+        *t = Alias { p: 1.0, alias: i as u32 };
     }
-    let mut scaled: Vec<f64> = weights.iter().map(|w| w / total * n as f64).collect();
-    let mut table = vec![Alias { p: 1.0, alias: 0 }; n];
-    let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| scaled[i] < 1.0);
-    while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
-        small.pop();
-        table[s] = Alias { p: scaled[s] as f32, alias: l as u32 };
-        scaled[l] = (scaled[l] + scaled[s]) - 1.0;
-        if scaled[l] < 1.0 {
-            large.pop();
-            small.push(l);
+    if !(total > 0.0) || n == 0 {
+        // Never selected; any valid table will do.
+        return;
+    }
+    let scale = n as f64 / total;
+    let AliasScratch { q, idx } = scratch;
+    q.clear();
+    q.extend(weights.iter().map(|w| w * scale));
+    idx.clear();
+    idx.resize(n, 0);
+    let (mut ns, mut nl) = (0usize, 0usize);
+    for (k, &v) in q.iter().enumerate() {
+        let small = v < 1.0;
+        idx[ns] = k as u32;
+        idx[n - 1 - nl] = k as u32;
+        ns += small as usize;
+        nl += !small as usize;
+    }
+    // Smalls are idx[..ns] in order, larges idx[ns..] from the back; `ql` is what remains of
+    // the current large entry `l`.
+    if ns == 0 || nl == 0 {
+        return;
+    }
+    let round = |p: f64| match unit {
+        Some(u) => (p * u).round().clamp(0.0, u) / u,
+        None => p as f32 as f64,
+    };
+    let (mut si, mut li) = (1usize, n - 1);
+    let mut c = idx[0] as usize;
+    let mut l = idx[li] as usize;
+    let mut ql = q[l];
+    loop {
+        let p = round(q[c]);
+        table[c] = Alias { p: p as f32, alias: l as u32 };
+        ql += p - 1.0;
+        if ql < 1.0 {
+            // The large entry is now small: it is paired next, with the following large one.
+            q[l] = ql;
+            c = l;
+            if li == ns {
+                break;
+            }
+            li -= 1;
+            l = idx[li] as usize;
+            ql = q[l];
+        } else if si < ns {
+            c = idx[si] as usize;
+            si += 1;
+        } else {
+            break;
         }
     }
-    for i in large.into_iter().chain(small) {
-        table[i] = Alias { p: 1.0, alias: i as u32 };
+}
+
+/// A sum in four interleaved parts (not bound by the latency of one chain of additions).
+fn sum(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k];
+        }
     }
-    table
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+}
+
+/// The RGB pixels of a single-layer OpenEXR file, as texels with the wrapping column, its
+/// blocks decompressed in parallel: `None` for any file that this does not cover (several
+/// layers, subsampled or integer channels, deep data, non-finite values, a map that is not
+/// lat-long, an unreadable or corrupt file), which the general reader then handles.
+fn read_exr_texels(path: &Path) -> Option<(Table<Texel>, usize, usize)> {
+    use exr::block::UncompressedBlock;
+    use exr::block::chunk::Chunk;
+    use exr::meta::attribute::SampleType;
+    use half::slice::{HalfBitsSliceExt, HalfFloatSliceExt};
+    let bytes = std::fs::read(path).ok()?;
+    let reader = exr::block::read(std::io::Cursor::new(&bytes[..]), false).ok()?;
+    let meta = reader.meta_data().clone();
+    let [header] = meta.headers.as_slice() else { return None };
+    let list = &header.channels.list;
+    let find = |n: &str| list.iter().position(|c| c.name == *n);
+    let rgb = [find("R")?, find("G")?, find("B")?];
+    if header.deep
+        || list.iter().any(|c| c.sampling.x() != 1 || c.sampling.y() != 1)
+        || rgb.iter().any(|&c| list[c].sample_type == SampleType::U32)
+    {
+        return None;
+    }
+    let (w, h) = (header.layer_size.width(), header.layer_size.height());
+    if check_size(w, h, "").is_err() {
+        return None;
+    }
+    let chunks: Vec<Chunk> = reader.all_chunks(false).ok()?.collect::<Result<_, _>>().ok()?;
+    let blocks: Vec<UncompressedBlock> = chunks
+        .into_par_iter()
+        .map(|chunk| UncompressedBlock::decompress_chunk(chunk, &meta, false).ok())
+        .collect::<Option<_>>()?;
+    // Scan-line blocks of the full resolution, top to bottom, each `lines` high but the last.
+    let mut blocks: Vec<UncompressedBlock> =
+        blocks.into_iter().filter(|b| b.index.layer == 0 && b.index.level.x() == 0 && b.index.level.y() == 0).collect();
+    blocks.sort_by_key(|b| b.index.pixel_position.y());
+    let lines = blocks.first()?.index.pixel_size.height().max(1);
+    for (k, b) in blocks.iter().enumerate() {
+        let ix = b.index;
+        if ix.pixel_position.x() != 0
+            || ix.pixel_size.width() != w
+            || ix.pixel_position.y() != k * lines
+            || ix.pixel_size.height() != lines.min(h - k * lines)
+        {
+            return None;
+        }
+    }
+    if blocks.len() != h.div_ceil(lines) {
+        return None;
+    }
+    let stride = w + 1;
+    let mut texels: Table<Texel> = Table::zeroed(stride * h);
+    let ok = texels.par_chunks_mut(lines * stride).zip(&blocks).all(|(t, b)| {
+        let (mut bits, mut vals) = (vec![0u16; w], vec![0.0f32; w]);
+        let mut data = &b.data[..];
+        for row in t.chunks_mut(stride) {
+            for (ci, c) in list.iter().enumerate() {
+                let size = c.sample_type.bytes_per_sample() * w;
+                let Some(line) = data.get(..size) else { return false };
+                data = &data[size..];
+                let Some(k) = rgb.iter().position(|&r| r == ci) else { continue };
+                if c.sample_type == SampleType::F16 {
+                    for (b, s) in bits.iter_mut().zip(line.chunks_exact(2)) {
+                        *b = u16::from_ne_bytes([s[0], s[1]]);
+                    }
+                    bits.reinterpret_cast::<half::f16>().convert_to_f32_slice(&mut vals);
+                } else {
+                    for (v, s) in vals.iter_mut().zip(line.chunks_exact(4)) {
+                        *v = f32::from_ne_bytes([s[0], s[1], s[2], s[3]]);
+                    }
+                }
+                if vals.iter().any(|v| !v.is_finite()) {
+                    return false;
+                }
+                for (t, v) in row.iter_mut().zip(&vals) {
+                    t.rgb[k] = v.max(0.0);
+                }
+            }
+            row[w].rgb = row[0].rgb;
+        }
+        true
+    });
+    if !ok {
+        return None;
+    }
+    Some((texels, w, h))
 }
 
 /// The studio environment as an image.
@@ -413,6 +764,97 @@ mod tests {
             }
         }
         assert!((est / quad - 1.0).abs() < 0.01, "{est} vs {quad}");
+    }
+
+    /// Whether two maps hold the same texels and tables.
+    fn same(a: &EnvMap, b: &EnvMap) -> bool {
+        (a.width, a.height) == (b.width, b.height) && a.texels == b.texels && a.rows == b.rows && a.cols == b.cols
+    }
+
+    #[test]
+    fn exr_files_read_as_their_images() {
+        // The parallel block reader gives the maps the general reader gives, for half (the
+        // shared Grace Cathedral map) and float (written here) files; negative pixels read as
+        // zero.
+        let dir = std::env::temp_dir().join(format!("brdfkit-env-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut img = studio_image(32);
+        img.set(5, 7, [-1.0, 0.5, 2.0]);
+        let path = dir.join("studio.exr");
+        img.save(&path, 0.0, Default::default()).unwrap();
+        let grace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/envmaps/grace_latlong.exr");
+        let mut paths = vec![path.clone()];
+        if grace.exists() {
+            paths.push(grace);
+        }
+        for p in &paths {
+            assert!(read_exr_texels(p).is_some(), "{}", p.display());
+            let fast = EnvMap::from_exr(p).unwrap();
+            let general = EnvMap::from_image(&Image::read_exr(p).unwrap(), "x").unwrap();
+            assert!(same(&fast, &general), "{}", p.display());
+        }
+        assert_eq!(EnvMap::from_exr(&path).unwrap().lookup(5.5 / 64.0, 7.0 / 31.0)[0], 0.0);
+        // Files it leaves to the general reader, which reports their errors.
+        img.set(1, 1, [f32::NAN, 0.0, 0.0]);
+        let nan = dir.join("nan.exr");
+        img.save(&nan, 0.0, Default::default()).unwrap();
+        assert!(read_exr_texels(&nan).is_none());
+        assert!(EnvMap::from_exr(&nan).unwrap_err().to_string().contains("non-finite"));
+        let square = dir.join("square.exr");
+        Image::filled(8, 8, [1.0; 3]).save(&square, 0.0, Default::default()).unwrap();
+        assert!(read_exr_texels(&square).is_none());
+        assert!(EnvMap::from_exr(&square).unwrap_err().to_string().contains("twice as wide"));
+        assert!(EnvMap::from_exr(&dir.join("missing.exr")).unwrap_err().to_string().contains("cannot read EXR"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn alias_tables_realise_their_weights() {
+        // The probability of each entry, p_i plus the remainders of the entries aliased to it,
+        // over n, is its share of the weight.
+        let mut s = Sampler::new(3, 4);
+        for n in [1usize, 2, 3, 10, 1000] {
+            for kind in 0..4 {
+                let weights: Vec<f64> = (0..n)
+                    .map(|i| match kind {
+                        0 => 1.0,
+                        1 => s.next_1d(),
+                        2 => {
+                            if i % 97 == 5 {
+                                1000.0
+                            } else {
+                                s.next_1d() * 1e-3
+                            }
+                        }
+                        _ => {
+                            if i % 3 == 0 {
+                                0.0
+                            } else {
+                                s.next_1d().powi(8)
+                            }
+                        }
+                    })
+                    .collect();
+                let total: f64 = weights.iter().sum();
+                if total == 0.0 {
+                    continue;
+                }
+                for (unit, tol) in [(None, 1e-6), (Some(CELL_P_UNIT), 1e-4)] {
+                    let mut table = vec![Alias { p: 0.0, alias: 0 }; n];
+                    build_alias_into(&weights, &mut table, unit, &mut AliasScratch::default());
+                    let mut prob = Vec::new();
+                    realised(n, |i| (table[i].p as f64, table[i].alias as usize), &mut prob);
+                    for i in 0..n {
+                        let want = weights[i] / total;
+                        assert!(
+                            (prob[i] - want).abs() < tol * (1.0 + want * n as f64) / n as f64,
+                            "n {n} kind {kind} unit {unit:?} entry {i}: {} vs {want}",
+                            prob[i]
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

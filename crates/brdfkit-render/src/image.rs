@@ -109,9 +109,12 @@ impl Image {
         Ok(image)
     }
 
-    /// Encode as a 32-bit float RGB OpenEXR file (linear values, ZIP compression).
+    /// Encode as a 32-bit float RGB OpenEXR file (linear values), ZIP-compressed when that
+    /// pays: noisy radiance (a render) leaves lossless compression almost nothing to remove, at
+    /// a cost of more time than the rest of the encoding, and is stored uncompressed.
     pub fn encode_exr(&self) -> Result<Vec<u8>, Error> {
         use exr::prelude::{Compression, Encoding, Layer, LayerAttributes, SpecificChannels, Vec2, WritableImage};
+        let compression = if self.zip_pays() { Compression::ZIP16 } else { Compression::Uncompressed };
         let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
             let p = self.get(pos.x(), pos.y());
             (p[0], p[1], p[2])
@@ -119,7 +122,7 @@ impl Image {
         let layer = Layer::new(
             (self.width, self.height),
             LayerAttributes::default(),
-            Encoding { compression: Compression::ZIP16, ..Encoding::default() },
+            Encoding { compression, ..Encoding::default() },
             channels,
         );
         let mut buf = std::io::Cursor::new(Vec::new());
@@ -128,6 +131,30 @@ impl Image {
             .to_buffered(&mut buf)
             .map_err(|e| Error::new(format!("cannot encode EXR: {}", exr_reason(&e))))?;
         Ok(buf.into_inner())
+    }
+
+    /// Whether ZIP compression shrinks the first block of 16 rows (as EXR lays it out: each
+    /// row's B, G, R samples, bytes split into even and odd halves, then differenced) by more
+    /// than a tenth, with the fastest deflate level.
+    fn zip_pays(&self) -> bool {
+        let rows = self.height.min(16);
+        let mut raw = Vec::with_capacity(rows * self.width * 12);
+        for y in 0..rows {
+            for c in [2, 1, 0] {
+                for x in 0..self.width {
+                    raw.extend_from_slice(&self.get(x, y)[c].to_le_bytes());
+                }
+            }
+        }
+        if raw.is_empty() {
+            return false;
+        }
+        let mut t: Vec<u8> = raw.iter().step_by(2).chain(raw.iter().skip(1).step_by(2)).copied().collect();
+        debug_assert_eq!(t.len(), raw.len());
+        for i in (1..t.len()).rev() {
+            t[i] = t[i].wrapping_sub(t[i - 1]).wrapping_add(128);
+        }
+        miniz_oxide::deflate::compress_to_vec_zlib(&t, 1).len() * 10 < raw.len() * 9
     }
 
     /// Tone-map to 8-bit sRGB: multiply by 2^`exposure`, apply `tonemap`, then the sRGB transfer
@@ -314,6 +341,16 @@ mod tests {
         write_atomic(&p, &bytes).unwrap();
         let back = Image::read_exr(&p).unwrap();
         assert_eq!(back, img);
+        assert!(img.zip_pays());
+        // Noise is stored uncompressed, and reads back as well.
+        let mut s = brdfkit::sampling::Sampler::new(1, 2);
+        let mut noisy = Image::new(40, 20);
+        for p in &mut noisy.data {
+            *p = [s.next_1d() as f32, s.next_1d() as f32, s.next_1d() as f32];
+        }
+        assert!(!noisy.zip_pays());
+        write_atomic(&p, &noisy.encode_exr().unwrap()).unwrap();
+        assert_eq!(Image::read_exr(&p).unwrap(), noisy);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -7,14 +7,15 @@
 //! reflection lobe with Smith masking (separable or height-correlated) and any Fresnel term of
 //! the core. Every other scene takes the scalar path. The lanes of a packet are samples of one
 //! pixel, so that they hit nearby points and look up nearby texels.
+#![allow(clippy::needless_range_loop)] // Loops over the three channels index several arrays.
 
-use crate::env::{Alias, Texel};
+use crate::env::{Alias, CELL_P_UNIT, CellAlias, Texel};
 use crate::render::{Integrator, Settings, finish_pixel};
 use crate::samples::{
     BSDF, DIM_STEP, LIGHT, OWEN_MUL, PERM_MUL, PixelKeys, ROULETTE, SOBOL1_REV, bounce_dim, index_bits,
 };
 use crate::scene::Scene;
-use crate::simd::{ALL, F, M, U, atan2, sincospi};
+use crate::simd::{ALL, D, F, M, U, acos, atan2, sincospi};
 use brdfkit::bxdf::{Bxdf, Masking, TorranceSparrow};
 use brdfkit::fresnel::Fresnel;
 use brdfkit::microfacet::MicrofacetDistribution;
@@ -128,11 +129,11 @@ impl Frame {
         Frame { s, t: n.cross(s), n }
     }
     #[inline(always)]
-    fn to_local(&self, v: V3) -> V3 {
+    fn to_local(self, v: V3) -> V3 {
         V3 { x: v.x.mul_add(self.s.x, v.z * self.s.z), y: v.dot(self.t), z: v.dot(self.n) }
     }
     #[inline(always)]
-    fn to_world(&self, v: V3) -> V3 {
+    fn to_world(self, v: V3) -> V3 {
         V3 {
             x: self.s.x.mul_add(v.x, self.t.x.mul_add(v.y, self.n.x * v.z)),
             y: self.t.y.mul_add(v.y, self.n.y * v.z),
@@ -167,22 +168,23 @@ impl Fr {
             Fr::One => [one; 3],
             Fr::Conductor { a, b } => {
                 // Born & Wolf 13.2 in real arithmetic (as `fresnel::fr_conductor_real`):
-                // F = (t1 - 2ac) t3 / ((t1 + 2ac) (t3 + 2ac sin^2)).
+                // F = (t1 - 2ac) t3 / ((t1 + 2ac) (t3 + 2ac sin^2)), the three channels' divisions
+                // done as one reciprocal (each denominator lies in [1e-2, 1e5]).
                 let c = c.min(one).max(F::zero());
                 let c2 = c * c;
                 let s2 = one - c2;
                 let s4 = s2 * s2;
-                c3!(k => {
+                let [(n0, d0), (n1, d1), (n2, d2)] = c3!(k => {
                     let t0 = F::splat(a[k]) - s2;
-                    let p = t0.mul_add(t0, F::splat(b[k])).sqrt();
-                    let ac2 = ((p + t0) * c2 * 2.0).max(F::zero()).sqrt();
+                    let p = t0.mul_add(t0, F::splat(b[k])).sqrt_fast();
+                    let ac2 = ((p + t0) * c2 * 2.0).sqrt_fast();
                     let t1 = p + c2;
                     let t3 = c2.mul_add(p, s4);
-                    let num = (t1 - ac2) * t3;
-                    let den = (t1 + ac2) * ac2.mul_add(s2, t3);
-                    let r = num / den;
-                    F::select(r.finite(), r, one)
-                })
+                    ((t1 - ac2) * t3, (t1 + ac2) * ac2.mul_add(s2, t3))
+                });
+                let inv = (d0 * d1 * d2).recip();
+                let r = [n0 * d1 * d2 * inv, n1 * d0 * d2 * inv, n2 * d0 * d1 * inv];
+                c3!(k => F::select(r[k].finite(), r[k], one))
             }
             Fr::Schlick { r0 } => {
                 let m = one - c.abs().min(one);
@@ -232,6 +234,8 @@ struct Outgoing {
     so: F,
     /// Smith's G1(wo) (GGX only).
     g1o: F,
+    /// G1(wo) / (4 wo.z): the density of a sampled direction is this times D (GGX only).
+    pdf_scale: F,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -300,10 +304,12 @@ impl Material {
     #[inline(always)]
     fn outgoing(&self, wo: V3) -> Outgoing {
         match self {
-            Material::Lambert { .. } => Outgoing { wo, so: F::zero(), g1o: F::zero() },
+            Material::Lambert { .. } => Outgoing { wo, so: F::zero(), g1o: F::zero(), pdf_scale: F::zero() },
             Material::Ggx(g) => {
                 let so = g.projected(wo);
-                Outgoing { wo, so, g1o: (wo.z + wo.z) / (wo.z + so) }
+                // G1(wo) = 2 wo.z / (wo.z + so); G1(wo) / (4 wo.z) = 1 / (2 (wo.z + so)).
+                let inv = (wo.z + so).recip();
+                Outgoing { wo, so, g1o: (wo.z + wo.z) * inv, pdf_scale: inv * 0.5 }
             }
         }
     }
@@ -370,13 +376,13 @@ impl Material {
                 let inv = l2.max(F::splat(1e-30)).rsqrt();
                 let t1 = V3 { x: F::select(has, -(vh.y * inv), one), y: (vh.x * inv).keep(has), z: F::zero() };
                 let t2 = vh.cross(t1);
-                let r = u1.sqrt();
+                let r = u1.sqrt_fast();
                 let (sp, cp) = sincospi(u2 + u2);
                 let p1 = r * cp;
                 let p2 = r * sp;
                 let s = (one + vh.z) * 0.5;
-                let p2 = (one - s).mul_add(p1.neg_mul_add(p1, one).max(F::zero()).sqrt(), s * p2);
-                let pz = (one - p1 * p1 - p2 * p2).max(F::zero()).sqrt();
+                let p2 = (one - s).mul_add(p1.neg_mul_add(p1, one).sqrt_fast(), s * p2);
+                let pz = (one - p1 * p1 - p2 * p2).sqrt_fast();
                 let nh = V3 {
                     x: p1.mul_add(t1.x, p2.mul_add(t2.x, pz * vh.x)),
                     y: p1.mul_add(t1.y, p2.mul_add(t2.y, pz * vh.y)),
@@ -386,13 +392,13 @@ impl Material {
                 let oh = wo.dot(wh);
                 let wi = wh.scale(oh + oh).sub(wo);
                 let d = g.d(wh);
-                let pdf = o.g1o * d / (wo.z * 4.0);
+                let pdf = o.pdf_scale * d;
                 let si = g.projected(wi);
                 // f cos(theta_i) / pdf = F G / G1(wo): F G1(wi) for separable masking.
                 let gw = if g.correlated {
-                    wi.z * (wo.z + o.so) / so_iz(o.so, wi.z, si, wo.z)
+                    wi.z * (wo.z + o.so) * so_iz(o.so, wi.z, si, wo.z).recip()
                 } else {
-                    (wi.z + wi.z) / (wi.z + si)
+                    (wi.z + wi.z) * (wi.z + si).recip()
                 };
                 let fr = g.fresnel.eval(oh);
                 let ok = wo.z.gt(F::zero())
@@ -418,12 +424,12 @@ impl Ggx {
     #[inline(always)]
     fn d(&self, h: V3) -> F {
         let t = (h.x * h.x).mul_add(F::splat(self.inv_ax2), (h.y * h.y).mul_add(F::splat(self.inv_ay2), h.z * h.z));
-        F::splat(self.d_norm) / (t * t)
+        (t * t).recip() * self.d_norm
     }
     /// sqrt(w.z^2 + ax^2 w.x^2 + ay^2 w.y^2): G1(w) = 2 w.z / (w.z + this).
     #[inline(always)]
     fn projected(&self, w: V3) -> F {
-        (w.x * w.x).mul_add(F::splat(self.ax2), (w.y * w.y).mul_add(F::splat(self.ay2), w.z * w.z)).sqrt()
+        (w.x * w.x).mul_add(F::splat(self.ax2), (w.y * w.y).mul_add(F::splat(self.ay2), w.z * w.z)).sqrt_fast()
     }
 }
 
@@ -440,7 +446,7 @@ struct Ball {
 struct Env<'a> {
     texels: &'a [Texel],
     rows: &'a [Alias],
-    cols: &'a [Alias],
+    cols: &'a [CellAlias],
     width: u32,
     height: u32,
 }
@@ -535,8 +541,9 @@ impl<'a> Packet<'a> {
     fn render_pixel_avx512(&self, x: usize, y: usize) -> ([f32; 3], [f32; 3]) {
         let keys = PixelKeys::new(self.seed, (y * self.width + x) as u64);
         let n = self.spp;
-        let mut sum = [0.0f64; 3];
-        let mut sum2 = [0.0f64; 3];
+        // Sums of the samples and of their squares, per channel, in double precision.
+        let mut sums = [D::zero(); 6];
+        let mut sums2 = [D::zero(); 6];
         // The film position of the pixel's corner and the steps across it, as
         // `Camera::ray_direction` computes them.
         let (w, h) = (self.width as f64, self.height as f64);
@@ -561,20 +568,21 @@ impl<'a> Packet<'a> {
                 *path = self.camera_path(&nums, U::iota() + U::splat(first as u32), m, corner, step_x, step_y);
             }
             self.trace(&nums, &mut paths[..count]);
-            for (k, path) in paths.iter().enumerate().take(count) {
-                let lanes = (n - base - 16 * k).min(16);
+            for path in paths.iter().take(count) {
+                // A non-finite sample counts as zero, as in `render_pixel`.
                 let ok = path.m & path.l[0].finite() & path.l[1].finite() & path.l[2].finite();
                 for (c, lc) in path.l.iter().enumerate() {
-                    let v = lc.keep(ok).to_array();
-                    for x in &v[..lanes] {
-                        let x = *x as f64;
-                        sum[c] += x;
-                        sum2[c] += x * x;
-                    }
+                    let (lo, hi) = D::halves(lc.keep(ok));
+                    sums[2 * c] = sums[2 * c] + lo;
+                    sums[2 * c + 1] = sums[2 * c + 1] + hi;
+                    sums2[2 * c] = lo.mul_add(lo, sums2[2 * c]);
+                    sums2[2 * c + 1] = hi.mul_add(hi, sums2[2 * c + 1]);
                 }
             }
             base += 16 * count;
         }
+        let sum = c3!(c => (sums[2 * c] + sums[2 * c + 1]).sum());
+        let sum2 = c3!(c => (sums2[2 * c] + sums2[2 * c + 1]).sum());
         finish_pixel(n, sum, sum2)
     }
 
@@ -842,8 +850,7 @@ impl<'a> Packet<'a> {
         let mut u = atan2(d.x, -d.z) * inv_2pi;
         u = F::select(u.lt(F::zero()), u + 1.0, u);
         u = F::select(u.ge(F::splat(1.0)), u - 1.0, u);
-        let sin_t = d.x.mul_add(d.x, d.z * d.z).sqrt();
-        let v = atan2(sin_t, d.y) * std::f32::consts::FRAC_1_PI;
+        let v = acos(d.y) * std::f32::consts::FRAC_1_PI;
         let (wf, hm1) = (e.width as f32, (e.height - 1) as f32);
         let mut x = u.mul_add(F::splat(wf), F::splat(-0.5));
         x = F::select(x.lt(F::zero()), x + wf, x);
@@ -854,8 +861,9 @@ impl<'a> Packet<'a> {
         let fx = (x - i.to_f32()).max(F::zero()).min(one);
         let fy = (y - j.to_f32()).max(F::zero()).min(one);
         let (le, p) = self.bilerp(i, j, fx, fy, m);
-        let st = d.y.neg_mul_add(d.y, one).max(F::zero()).sqrt();
-        let pdf = (p / (st * (2.0 * std::f32::consts::PI * std::f32::consts::PI))).keep(st.gt(F::zero()));
+        let st = d.y.neg_mul_add(d.y, one).sqrt_fast();
+        let pdf = (p * (st * (2.0 * std::f32::consts::PI * std::f32::consts::PI)).max(F::splat(1e-30)).recip())
+            .keep(st.gt(F::zero()));
         (le, pdf)
     }
 
@@ -875,19 +883,18 @@ impl<'a> Packet<'a> {
             (F::gather(rows as *const f32, k, m), U::gather(rows.add(1), k, m))
         };
         let keep = frac.lt(rp);
-        let r = F::select(keep, frac / rp, ((frac - rp) / (one - rp)).max(F::zero()).min(one));
+        let r = remap(keep, frac, rp);
         let j = U::select(keep, j0, ra);
         let s2 = r * e.width as f32;
         let i0 = s2.floor().to_u32().min(U::splat(e.width - 1));
         let f2 = s2 - i0.to_f32();
         let cols = e.cols.as_ptr() as *const u32;
         // SAFETY: j < nrows and i0 < W index the W x (H - 1) cell table.
-        let (cp, ca) = unsafe {
-            let k = (j.wrapping_mul(U::splat(e.width)) + i0).shl(1);
-            (F::gather(cols as *const f32, k, m), U::gather(cols.add(1), k, m))
-        };
+        let cell = unsafe { U::gather(cols, j.wrapping_mul(U::splat(e.width)) + i0, m) };
+        let cp = cell.shr_const::<16>().to_f32() * (1.0 / CELL_P_UNIT as f32);
+        let ca = cell & U::splat(0xffff);
         let keep = f2.lt(cp);
-        let fx = F::select(keep, f2 / cp, ((f2 - cp) / (one - cp)).max(F::zero()).min(one));
+        let fx = remap(keep, f2, cp);
         let i = U::select(keep, i0, ca);
         let fy = uy;
         let wf = e.width as f32;
@@ -898,7 +905,7 @@ impl<'a> Packet<'a> {
         let (sp, cp) = sincospi(uu + uu);
         let dir = V3 { x: st * sp, y: ct, z: -(st * cp) }.normalize();
         let (le, p) = self.bilerp(i, j, fx, fy, m);
-        let pdf = p / (st * (2.0 * std::f32::consts::PI * std::f32::consts::PI));
+        let pdf = p * (st * (2.0 * std::f32::consts::PI * std::f32::consts::PI)).max(F::splat(1e-30)).recip();
         let ok = m & st.gt(F::zero()) & pdf.gt(F::zero()) & pdf.finite();
         EnvSample { dir, le, pdf, ok }
     }
@@ -976,6 +983,16 @@ impl Numbers<'_> {
     fn single(&self, sh: U, i: U, d: u32) -> U {
         if self.strat.on { self.strat.single(i, d) } else { self.indep(sh, d) }
     }
+}
+
+/// `frac` in [0, 1) remapped to [0, 1) after an alias table's choice: frac / p where the entry
+/// was kept (frac < p), else (frac - p) / (1 - p).
+#[inline(always)]
+fn remap(keep: M, frac: F, p: F) -> F {
+    let one = F::splat(1.0);
+    let num = F::select(keep, frac, frac - p);
+    let den = F::select(keep, p, one - p);
+    (num / den).max(F::zero()).min(one)
 }
 
 /// `samples::mix32` in lanes.

@@ -6,6 +6,8 @@
 //! functions compiled with `#[target_feature(enable = "avx512f,avx512dq,avx512bw,avx512vl,fma")]`
 //! after `available()` has returned true, which makes the intrinsics sound to call.
 #![allow(clippy::missing_safety_doc)]
+// The polynomial coefficients are written as fitted, in double precision.
+#![allow(clippy::excessive_precision)]
 
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Neg, Sub};
@@ -59,6 +61,7 @@ impl F {
     pub fn from_array(a: [f32; 16]) -> F {
         F(v!(_mm512_loadu_ps(a.as_ptr())))
     }
+    #[cfg(test)]
     #[inline(always)]
     pub fn to_array(self) -> [f32; 16] {
         let mut a = [0.0f32; 16];
@@ -85,6 +88,18 @@ impl F {
         let y = F(v!(_mm512_rsqrt14_ps(self.0)));
         let h = (self * y * y).neg_mul_add(F::splat(0.5), F::splat(1.5));
         y * h
+    }
+    /// 1 / x to about 1e-7 (a 14-bit estimate and one Newton step); x finite and non-zero.
+    #[inline(always)]
+    pub fn recip(self) -> F {
+        let y = F(v!(_mm512_rcp14_ps(self.0)));
+        y * self.neg_mul_add(y, F::splat(2.0))
+    }
+    /// sqrt(x) to about 1e-7 as x / sqrt(x) from `rsqrt`, for x >= 0 (0 for x = 0).
+    #[inline(always)]
+    pub fn sqrt_fast(self) -> F {
+        let x = self.max(F::splat(1e-30));
+        (x * x.rsqrt()).keep(self.gt(F::zero()))
     }
     #[inline(always)]
     pub fn min(self, o: F) -> F {
@@ -263,6 +278,41 @@ impl U {
     }
 }
 
+/// Eight doubles.
+#[derive(Clone, Copy)]
+pub struct D(pub __m512d);
+
+impl D {
+    #[inline(always)]
+    pub fn zero() -> D {
+        D(v!(_mm512_setzero_pd()))
+    }
+    /// The low and the high eight lanes of `x`.
+    #[inline(always)]
+    pub fn halves(x: F) -> (D, D) {
+        let lo = v!(_mm512_cvtps_pd(_mm512_castps512_ps256(x.0)));
+        let hi = v!(_mm512_cvtps_pd(_mm512_extractf32x8_ps::<1>(x.0)));
+        (D(lo), D(hi))
+    }
+    /// self * a + b.
+    #[inline(always)]
+    pub fn mul_add(self, a: D, b: D) -> D {
+        D(v!(_mm512_fmadd_pd(self.0, a.0, b.0)))
+    }
+    #[inline(always)]
+    pub fn sum(self) -> f64 {
+        v!(_mm512_reduce_add_pd(self.0))
+    }
+}
+
+impl Add for D {
+    type Output = D;
+    #[inline(always)]
+    fn add(self, o: D) -> D {
+        D(v!(_mm512_add_pd(self.0, o.0)))
+    }
+}
+
 macro_rules! binop {
     ($t:ident, $tr:ident, $f:ident, $intr:ident) => {
         impl $tr for $t {
@@ -365,12 +415,29 @@ fn atan01(a: F) -> F {
     a * p
 }
 
+/// acos(x) for x in [-1, 1]: sqrt(1 - |x|) P(|x|) with a minimax polynomial of degree 7
+/// (relative error 1.5e-8 before rounding), reflected for negative x.
+#[inline(always)]
+pub fn acos(x: F) -> F {
+    let a = x.abs().min(F::splat(1.0));
+    let p = a
+        .mul_add(F::splat(-1.253_455_766_153_849_5e-3), F::splat(6.638_613_856_392_201_8e-3))
+        .mul_add(a, F::splat(-1.704_509_589_156_238_6e-2))
+        .mul_add(a, F::splat(3.086_274_731_729_704_6e-2))
+        .mul_add(a, F::splat(-5.016_418_701_518_157e-2))
+        .mul_add(a, F::splat(8.897_731_195_526_349_7e-2))
+        .mul_add(a, F::splat(-2.145_986_965_973_679_4e-1))
+        .mul_add(a, F::splat(1.570_796_303_920_633_6));
+    let r = (F::splat(1.0) - a).sqrt_fast() * p;
+    F::select(x.lt(F::zero()), F::splat(std::f32::consts::PI) - r, r)
+}
+
 /// atan2(y, x) in [-pi, pi]; 0 for x = y = 0.
 #[inline(always)]
 pub fn atan2(y: F, x: F) -> F {
     let (ax, ay) = (x.abs(), y.abs());
     let (mn, mx) = (ax.min(ay), ax.max(ay));
-    let a = (mn / mx).keep(mx.gt(F::zero()));
+    let a = (mn * mx.max(F::splat(1e-30)).recip()).min(F::splat(1.0));
     let t = atan01(a);
     let t = F::select(ay.gt(ax), F::splat(std::f32::consts::FRAC_PI_2) - t, t);
     let t = F::select(x.lt(F::zero()), F::splat(std::f32::consts::PI) - t, t);
@@ -409,6 +476,18 @@ mod tests {
                 assert_eq!(h[i] as u64, (u[i] as u64 * (1000 + k as u64)) >> 32);
             }
             let x = F::from_array(std::array::from_fn(|i| 1e-3 + (k * 16 + i) as f32 * 0.01));
+            let ys = F::from_array(std::array::from_fn(|i| -1.0 + 2.0 * ((k * 16 + i) as f32 / 320_000.0)));
+            let ac = acos(ys).to_array();
+            let ya = ys.to_array();
+            for i in 0..16 {
+                worst[2] = worst[2].max((ac[i] as f64 - (ya[i] as f64).acos()).abs());
+            }
+            let (rc, sq) = (x.recip().to_array(), x.sqrt_fast().to_array());
+            let xb = x.to_array();
+            for i in 0..16 {
+                let e = (xb[i] as f64).sqrt();
+                worst[3] = worst[3].max((rc[i] as f64 * xb[i] as f64 - 1.0).abs()).max(((sq[i] as f64 - e) / e).abs());
+            }
             let rs = x.rsqrt().to_array();
             let xa = x.to_array();
             for i in 0..16 {
@@ -417,7 +496,11 @@ mod tests {
             }
         }
         assert!(worst[0] < 3e-7 && worst[1] < 3e-7, "sincospi {worst:?}");
-        assert!(worst[2] < 4e-7, "atan2 {worst:?}");
+        assert!(worst[2] < 6e-7, "atan2, acos (two units in the last place near pi) {worst:?}");
+        assert!(
+            acos(F::splat(1.0)).to_array()[0] == 0.0
+                && (acos(F::splat(-1.0)).to_array()[0] - std::f32::consts::PI).abs() < 1e-6
+        );
         assert!(worst[3] < 3e-7, "rsqrt {worst:?}");
         // atan2's special cases.
         let t = atan2(

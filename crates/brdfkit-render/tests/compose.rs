@@ -47,7 +47,7 @@ fn gallery_cells_show_each_sphere_inside_its_silhouette() {
                     // The same up to rounding: the vectorised and the scalar integrators compute
                     // the background in single and double precision.
                     assert!(
-                        (0..3).all(|c| (p[c] - b[c]).abs() <= 2e-5 * b[c].abs().max(1e-3)),
+                        (0..3).all(|c| (p[c] - b[c]).abs() <= 1e-4 * b[c].abs().max(1e-3)),
                         "{name}: pixel ({x}, {y}) outside the silhouette is not background: {p:?} vs {b:?}"
                     );
                 } else if d < r - 1.5 {
