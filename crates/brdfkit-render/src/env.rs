@@ -78,6 +78,13 @@ pub struct EnvMap {
     name: String,
 }
 
+/// The luminances of a row of texels.
+fn luminances(t: &[Texel], l: &mut [f32]) {
+    for (l, t) in l.iter_mut().zip(t) {
+        *l = lum(t.rgb) as f32;
+    }
+}
+
 /// Rec. 709 luminance.
 #[inline]
 fn lum(c: [f32; 3]) -> f64 {
@@ -273,22 +280,18 @@ impl EnvMap {
             }
             t[w].rgb = row[0];
         });
-        EnvMap::from_texels(texels, w, h, name)
+        let mut lums = vec![0.0f32; stride * h];
+        lums.par_chunks_mut(stride).zip(texels.par_chunks(stride)).for_each(|(l, t)| luminances(t, l));
+        EnvMap::from_texels(texels, lums, w, h, name)
     }
 
     /// Build the sampling tables over texels laid out as in `EnvMap::texels` (the wrapping
     /// column filled in, radiance finite and non-negative), rows in parallel.
-    fn from_texels(mut texels: Table<Texel>, w: usize, h: usize, name: &str) -> Result<EnvMap, Error> {
+    /// `lums` are the texels' luminances, in single precision: the weights only shape the
+    /// sampling distribution, whose densities are computed from the tables themselves.
+    fn from_texels(mut texels: Table<Texel>, lums: Vec<f32>, w: usize, h: usize, name: &str) -> Result<EnvMap, Error> {
         let stride = w + 1;
         let nrows = h - 1;
-        // Luminances in single precision: the weights only shape the sampling distribution,
-        // whose densities are computed from the tables themselves.
-        let mut lums = vec![0.0f32; stride * h];
-        lums.par_chunks_mut(stride).zip(texels.par_chunks(stride)).for_each(|(l, t)| {
-            for (l, t) in l.iter_mut().zip(t.iter()) {
-                *l = lum(t.rgb) as f32;
-            }
-        });
         // Cell (i, j) spans columns i..i+1 (wrapping) and rows j..j+1 of pixel centres; its
         // weight is its mean corner luminance times its solid angle (up to 2 pi / W).
         let cell_weights = |j: usize, out: &mut Vec<f64>| -> f64 {
@@ -337,8 +340,8 @@ impl EnvMap {
     /// resolution level; negative values read as zero).
     pub fn from_exr(path: &Path) -> Result<EnvMap, Error> {
         let name = path.display().to_string();
-        if let Some((texels, w, h)) = read_exr_texels(path) {
-            return EnvMap::from_texels(texels, w, h, &name);
+        if let Some((texels, lums, w, h)) = read_exr_texels(path) {
+            return EnvMap::from_texels(texels, lums, w, h, &name);
         }
         // Everything else, and every error, goes through the general reader.
         let img = Image::read_exr(path)?;
@@ -574,9 +577,9 @@ fn sum(v: &[f64]) -> f64 {
 /// blocks decompressed in parallel: `None` for any file that this does not cover (several
 /// layers, subsampled or integer channels, deep data, non-finite values, a map that is not
 /// lat-long, an unreadable or corrupt file), which the general reader then handles.
-fn read_exr_texels(path: &Path) -> Option<(Table<Texel>, usize, usize)> {
+fn read_exr_texels(path: &Path) -> Option<(Table<Texel>, Vec<f32>, usize, usize)> {
     use exr::block::UncompressedBlock;
-    use exr::block::chunk::Chunk;
+    use exr::block::chunk::{Chunk, CompressedBlock};
     use exr::meta::attribute::SampleType;
     use half::slice::{HalfBitsSliceExt, HalfFloatSliceExt};
     let bytes = std::fs::read(path).ok()?;
@@ -596,65 +599,73 @@ fn read_exr_texels(path: &Path) -> Option<(Table<Texel>, usize, usize)> {
     if check_size(w, h, "").is_err() {
         return None;
     }
-    let chunks: Vec<Chunk> = reader.all_chunks(false).ok()?.collect::<Result<_, _>>().ok()?;
-    let blocks: Vec<UncompressedBlock> = chunks
-        .into_par_iter()
-        .map(|chunk| UncompressedBlock::decompress_chunk(chunk, &meta, false).ok())
+    // Scan-line blocks of `lines` rows (the last maybe fewer), each read once, in row order.
+    let lines = header.compression.scan_lines_per_block();
+    let origin = header.own_attributes.layer_position.y() as i64;
+    let mut chunks: Vec<(usize, Chunk)> = reader
+        .all_chunks(false)
+        .ok()?
+        .map(|c| {
+            let c = c.ok()?;
+            let CompressedBlock::ScanLine(b) = &c.compressed_block else { return None };
+            let y = usize::try_from(b.y_coordinate as i64 - origin).ok()?;
+            (y % lines == 0).then_some((y / lines, c))
+        })
         .collect::<Option<_>>()?;
-    // Scan-line blocks of the full resolution, top to bottom, each `lines` high but the last.
-    let mut blocks: Vec<UncompressedBlock> =
-        blocks.into_iter().filter(|b| b.index.layer == 0 && b.index.level.x() == 0 && b.index.level.y() == 0).collect();
-    blocks.sort_by_key(|b| b.index.pixel_position.y());
-    let lines = blocks.first()?.index.pixel_size.height().max(1);
-    for (k, b) in blocks.iter().enumerate() {
-        let ix = b.index;
-        if ix.pixel_position.x() != 0
-            || ix.pixel_size.width() != w
-            || ix.pixel_position.y() != k * lines
-            || ix.pixel_size.height() != lines.min(h - k * lines)
-        {
-            return None;
-        }
-    }
-    if blocks.len() != h.div_ceil(lines) {
+    chunks.sort_by_key(|c| c.0);
+    if chunks.len() != h.div_ceil(lines) || chunks.iter().enumerate().any(|(k, c)| c.0 != k) {
         return None;
     }
+    // Each block decompressed, converted and its luminances computed in one task.
     let stride = w + 1;
     let mut texels: Table<Texel> = Table::zeroed(stride * h);
-    let ok = texels.par_chunks_mut(lines * stride).zip(&blocks).all(|(t, b)| {
-        let (mut bits, mut vals) = (vec![0u16; w], vec![0.0f32; w]);
-        let mut data = &b.data[..];
-        for row in t.chunks_mut(stride) {
-            for (ci, c) in list.iter().enumerate() {
-                let size = c.sample_type.bytes_per_sample() * w;
-                let Some(line) = data.get(..size) else { return false };
-                data = &data[size..];
-                let Some(k) = rgb.iter().position(|&r| r == ci) else { continue };
-                if c.sample_type == SampleType::F16 {
-                    for (b, s) in bits.iter_mut().zip(line.chunks_exact(2)) {
-                        *b = u16::from_ne_bytes([s[0], s[1]]);
-                    }
-                    bits.reinterpret_cast::<half::f16>().convert_to_f32_slice(&mut vals);
-                } else {
-                    for (v, s) in vals.iter_mut().zip(line.chunks_exact(4)) {
-                        *v = f32::from_ne_bytes([s[0], s[1], s[2], s[3]]);
-                    }
-                }
-                if vals.iter().any(|v| !v.is_finite()) {
-                    return false;
-                }
-                for (t, v) in row.iter_mut().zip(&vals) {
-                    t.rgb[k] = v.max(0.0);
-                }
+    let mut lums = vec![0.0f32; stride * h];
+    let ok = texels.par_chunks_mut(lines * stride).zip(lums.par_chunks_mut(lines * stride)).zip(chunks).all(
+        |((t, l), (k, chunk))| {
+            let Ok(b) = UncompressedBlock::decompress_chunk(chunk, &meta, false) else { return false };
+            let ix = b.index;
+            if ix.layer != 0
+                || ix.level.x() != 0
+                || ix.level.y() != 0
+                || ix.pixel_position.x() != 0
+                || ix.pixel_size.width() != w
+                || ix.pixel_position.y() != k * lines
+                || ix.pixel_size.height() * stride != t.len()
+            {
+                return false;
             }
-            row[w].rgb = row[0].rgb;
-        }
-        true
-    });
-    if !ok {
-        return None;
-    }
-    Some((texels, w, h))
+            let (mut bits, mut vals) = (vec![0u16; w], vec![0.0f32; w]);
+            let mut data = &b.data[..];
+            for (row, lrow) in t.chunks_mut(stride).zip(l.chunks_mut(stride)) {
+                for (ci, c) in list.iter().enumerate() {
+                    let size = c.sample_type.bytes_per_sample() * w;
+                    let Some(line) = data.get(..size) else { return false };
+                    data = &data[size..];
+                    let Some(k) = rgb.iter().position(|&r| r == ci) else { continue };
+                    if c.sample_type == SampleType::F16 {
+                        for (b, s) in bits.iter_mut().zip(line.chunks_exact(2)) {
+                            *b = u16::from_ne_bytes([s[0], s[1]]);
+                        }
+                        bits.reinterpret_cast::<half::f16>().convert_to_f32_slice(&mut vals);
+                    } else {
+                        for (v, s) in vals.iter_mut().zip(line.chunks_exact(4)) {
+                            *v = f32::from_ne_bytes([s[0], s[1], s[2], s[3]]);
+                        }
+                    }
+                    if vals.iter().any(|v| !v.is_finite()) {
+                        return false;
+                    }
+                    for (t, v) in row.iter_mut().zip(&vals) {
+                        t.rgb[k] = v.max(0.0);
+                    }
+                }
+                row[w].rgb = row[0].rgb;
+                luminances(row, lrow);
+            }
+            true
+        },
+    );
+    ok.then_some((texels, lums, w, h))
 }
 
 /// The studio environment as an image.
@@ -805,6 +816,17 @@ mod tests {
         assert!(read_exr_texels(&square).is_none());
         assert!(EnvMap::from_exr(&square).unwrap_err().to_string().contains("twice as wide"));
         assert!(EnvMap::from_exr(&dir.join("missing.exr")).unwrap_err().to_string().contains("cannot read EXR"));
+        // A tiled file goes through the general reader, to the same map.
+        let tiled = dir.join("tiled.exr");
+        let img = studio_image(32);
+        let channels = exr::prelude::SpecificChannels::rgb(|p: exr::prelude::Vec2<usize>| {
+            let c = img.get(p.x(), p.y());
+            (c[0], c[1], c[2])
+        });
+        use exr::prelude::WritableImage;
+        exr::prelude::Image::from_channels((64, 32), channels).write().to_file(&tiled).unwrap();
+        assert!(read_exr_texels(&tiled).is_none());
+        assert!(same(&EnvMap::from_exr(&tiled).unwrap(), &EnvMap::from_image(&img, "x").unwrap()));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -113,7 +113,9 @@ impl Image {
     /// pays: noisy radiance (a render) leaves lossless compression almost nothing to remove, at
     /// a cost of more time than the rest of the encoding, and is stored uncompressed.
     pub fn encode_exr(&self) -> Result<Vec<u8>, Error> {
-        use exr::prelude::{Compression, Encoding, Layer, LayerAttributes, SpecificChannels, Vec2, WritableImage};
+        use exr::prelude::{
+            Blocks, Compression, Encoding, Layer, LayerAttributes, LineOrder, SpecificChannels, Vec2, WritableImage,
+        };
         let compression = if self.zip_pays() { Compression::ZIP16 } else { Compression::Uncompressed };
         let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
             let p = self.get(pos.x(), pos.y());
@@ -122,7 +124,7 @@ impl Image {
         let layer = Layer::new(
             (self.width, self.height),
             LayerAttributes::default(),
-            Encoding { compression, ..Encoding::default() },
+            Encoding { compression, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing },
             channels,
         );
         let mut buf = std::io::Cursor::new(Vec::new());

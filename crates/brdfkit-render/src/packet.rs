@@ -657,13 +657,13 @@ impl<'a> Packet<'a> {
         if miss != 0 {
             if depth == 0 {
                 if self.show_background {
-                    let (le, _) = self.env_eval(path.d, miss);
+                    let (le, _) = self.env_eval(path.d, miss, false);
                     for c in 0..3 {
                         path.l[c] = path.l[c] + le[c].keep(miss);
                     }
                 }
             } else {
-                let (le, pdf_l) = self.env_eval(path.d, miss);
+                let (le, pdf_l) = self.env_eval(path.d, miss, true);
                 let p2 = path.prev_pdf * path.prev_pdf;
                 let w = p2 / pdf_l.mul_add(pdf_l, p2);
                 let w = w.keep(miss & w.finite());
@@ -821,7 +821,7 @@ impl<'a> Packet<'a> {
 
     /// Bilinear lookup in cell (i, j) at (fx, fy), and the cell's density in (u, v).
     #[inline(always)]
-    fn bilerp(&self, i: U, j: U, fx: F, fy: F, m: M) -> (C3, F) {
+    fn bilerp(&self, i: U, j: U, fx: F, fy: F, m: M, with_pdf: bool) -> (C3, F) {
         let e = &self.env;
         let stride = e.width + 1;
         let idx = (j.wrapping_mul(U::splat(stride)) + i).shl(2);
@@ -838,13 +838,14 @@ impl<'a> Packet<'a> {
                 let bot = (dd - cc).mul_add(fx, cc);
                 (bot - top).mul_add(fy, top)
             });
-            (out, F::gather(base.add(3), idx, m))
+            (out, if with_pdf { F::gather(base.add(3), idx, m) } else { F::zero() })
         }
     }
 
-    /// Radiance from unit direction d and its solid-angle density under `env_sample`.
+    /// Radiance from unit direction d and (`with_pdf`) its solid-angle density under
+    /// `env_sample`.
     #[inline(always)]
-    fn env_eval(&self, d: V3, m: M) -> (C3, F) {
+    fn env_eval(&self, d: V3, m: M, with_pdf: bool) -> (C3, F) {
         let e = &self.env;
         let inv_2pi = 0.5 * std::f32::consts::FRAC_1_PI;
         let mut u = atan2(d.x, -d.z) * inv_2pi;
@@ -860,7 +861,10 @@ impl<'a> Packet<'a> {
         let one = F::splat(1.0);
         let fx = (x - i.to_f32()).max(F::zero()).min(one);
         let fy = (y - j.to_f32()).max(F::zero()).min(one);
-        let (le, p) = self.bilerp(i, j, fx, fy, m);
+        let (le, p) = self.bilerp(i, j, fx, fy, m, with_pdf);
+        if !with_pdf {
+            return (le, F::zero());
+        }
         let st = d.y.neg_mul_add(d.y, one).sqrt_fast();
         let pdf = (p * (st * (2.0 * std::f32::consts::PI * std::f32::consts::PI)).max(F::splat(1e-30)).recip())
             .keep(st.gt(F::zero()));
@@ -904,7 +908,7 @@ impl<'a> Packet<'a> {
         let (st, ct) = sincospi(vv);
         let (sp, cp) = sincospi(uu + uu);
         let dir = V3 { x: st * sp, y: ct, z: -(st * cp) }.normalize();
-        let (le, p) = self.bilerp(i, j, fx, fy, m);
+        let (le, p) = self.bilerp(i, j, fx, fy, m, true);
         let pdf = p * (st * (2.0 * std::f32::consts::PI * std::f32::consts::PI)).max(F::splat(1e-30)).recip();
         let ok = m & st.gt(F::zero()) & pdf.gt(F::zero()) & pdf.finite();
         EnvSample { dir, le, pdf, ok }
@@ -1005,6 +1009,28 @@ fn mix32(x: U) -> U {
     x ^ x.shr_const::<16>()
 }
 
+/// `SOBOL1_REV` combined four bits at a time: entry v of table m is the XOR of the direction
+/// numbers 4 m + b for the set bits b of v.
+const SOBOL1_NIBBLES: [[u32; 16]; 8] = {
+    let mut t = [[0u32; 16]; 8];
+    let mut m = 0;
+    while m < 8 {
+        let mut v = 0;
+        while v < 16 {
+            let mut b = 0;
+            while b < 4 {
+                if v >> b & 1 != 0 {
+                    t[m][v] ^= SOBOL1_REV[4 * m + b];
+                }
+                b += 1;
+            }
+            v += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
 /// The stratified dimensions of a pixel: `samples::stratified_2d` and `stratified_1d` in lanes,
 /// with the keys of the first bounce's dimensions computed once per pixel.
 struct Strata {
@@ -1037,9 +1063,11 @@ impl Strata {
             _ => (self.pixel.perm_key(d), self.pixel.scramble_seed(d), self.pixel.scramble_seed(d + 1)),
         };
         let j = self.permute(i, key);
+        // The second coordinate: the XOR of the direction numbers of j's set bits, four bits
+        // at a time from tables of the sixteen combinations.
         let mut x1 = U::splat(0);
-        for (k, v) in SOBOL1_REV.iter().enumerate().take(self.bits as usize) {
-            x1 = x1 ^ U::select(j.test(U::splat(1 << k)), U::splat(*v), U::splat(0));
+        for (m, t) in SOBOL1_NIBBLES.iter().enumerate().take(self.bits.div_ceil(4) as usize) {
+            x1 = x1 ^ j.shr(4 * m as u32).lookup16(U::from_array(*t));
         }
         (owen(j, s0), owen(x1, s1))
     }

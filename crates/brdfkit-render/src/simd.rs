@@ -254,6 +254,11 @@ impl U {
     pub fn unit_f32(self) -> F {
         self.shr_const::<8>().to_f32() * F::splat(1.0 / 16_777_216.0)
     }
+    /// `table[self & 15]` in each lane.
+    #[inline(always)]
+    pub fn lookup16(self, table: U) -> U {
+        U(v!(_mm512_permutexvar_epi32(self.0, table.0)))
+    }
     /// The bits in reverse order.
     #[inline(always)]
     pub fn reverse_bits(self) -> U {
