@@ -1,7 +1,8 @@
 //! brdfkit-render: pictures of reflection models.
 //!
 //! Spheres under point, directional and environment lights (`scene`, `env`), three integrators
-//! (`render`), EXR and PNG output (`image`), labels in a small built-in bitmap font (`font`),
+//! (`render`, with a vectorised path tracer for the scenes it supports, and the random numbers of
+//! `samples`), EXR and PNG output (`image`), labels in a small built-in bitmap font (`font`),
 //! polar plots, curves and half/difference-angle slices (`plot`), and the composite pictures of
 //! the command line: parameter sweeps and the gallery (`compose`).
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` deliberately treats NaN as failing.
