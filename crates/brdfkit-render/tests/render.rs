@@ -222,7 +222,7 @@ fn vectorised_path_agrees_with_the_scalar_path() {
         materials.iter().map(|m| (m.to_string(), Scene::single(bsdf(m), env.clone(), 24, 24))).collect();
     scenes.push(("grid".into(), Scene::grid(materials.iter().map(|m| bsdf(m)).collect(), 3, 16, env.clone())));
     for (name, scene) in &scenes {
-        for (stratify, spp, depth) in [(true, 64, 3), (false, 20, 6)] {
+        for (stratify, spp, depth) in [(true, 64, 3), (false, 20, 6), (true, 7, 3), (true, 1, 2)] {
             let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 4, stratify };
             if !brdfkit_render::render::is_vectorised(scene, &settings) {
                 eprintln!("no vectorised path on this CPU");
@@ -242,6 +242,9 @@ fn vectorised_path_agrees_with_the_scalar_path() {
                 assert!((ma[c] / mb[c] - 1.0).abs() < 2e-4, "{name}: channel {c} mean {} vs {}", ma[c], mb[c]);
             }
             assert!(close as f64 >= 0.97 * n as f64, "{name} (stratified {stratify}): {close} of {n} pixels agree");
+            // The vectorised path is deterministic across thread counts too.
+            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+            assert_eq!(one.install(|| render(scene, &settings, None).unwrap().image), a.image, "{name}");
         }
     }
 }
