@@ -1,4 +1,5 @@
-//! `brdfkit`: evaluate, sample, check and benchmark reflection models from the command line.
+//! `brdfkit`: evaluate, sample, check, benchmark, tabulate and render reflection models from the
+//! command line.
 
 mod cmd;
 mod common;

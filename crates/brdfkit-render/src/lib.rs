@@ -11,12 +11,12 @@ pub mod compose;
 pub mod env;
 pub mod font;
 pub mod image;
+#[cfg(target_arch = "x86_64")]
+mod packet;
 pub mod plot;
 pub mod render;
 pub mod samples;
 pub mod scene;
-#[cfg(target_arch = "x86_64")]
-mod packet;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 
