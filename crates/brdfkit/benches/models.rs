@@ -56,8 +56,8 @@ fn batch(c: &mut Criterion) {
     let mut d: Vec<Vec<f32>> = (0..6).map(|_| vec![0f32; n]).collect();
     for k in 0..n {
         let (a, b) = (sample_uniform_hemisphere(s.next_2d()), sample_uniform_hemisphere(s.next_2d()));
-        for (i, v) in [a.x, a.y, a.z, b.x, b.y, b.z].into_iter().enumerate() {
-            d[i][k] = v as f32;
+        for (col, v) in d.iter_mut().zip([a.x, a.y, a.z, b.x, b.y, b.z]) {
+            col[k] = v as f32;
         }
     }
     let mut g = c.benchmark_group("f_batch");

@@ -81,6 +81,11 @@ pub fn f_batch_at_level(
 /// Which evaluation path `f_batch` takes for a BSDF.
 pub fn path_name(bsdf: &Bsdf) -> &'static str {
     match GgxKernel::for_bsdf(bsdf) {
+        Some(GgxKernel { fresnel: KernelFresnel::Conductor { eta, k, .. }, .. })
+            if cpu_has_avx512() && FresnelSpline::cached(eta, k).is_some() =>
+        {
+            "vectorised GGX kernel (f32, AVX-512, conductor Fresnel spline)"
+        }
         Some(_) if cpu_has_avx512() => "vectorised GGX kernel (f32, AVX-512)",
         Some(_) if cpu_has_avx2() => "vectorised GGX kernel (f32, AVX2+FMA)",
         Some(_) => "vectorised GGX kernel (f32, baseline SIMD)",
@@ -128,8 +133,8 @@ fn cpu_has_avx2() -> bool {
 enum KernelFresnel {
     /// F = 1.
     One,
-    /// Exact conductor: A = eta^2 - k^2, B = 4 eta^2 k^2 per channel.
-    Conductor { a: [f32; 3], b: [f32; 3] },
+    /// Exact conductor: A = eta^2 - k^2, B = 4 eta^2 k^2 per channel, and eta, k themselves.
+    Conductor { a: [f32; 3], b: [f32; 3], eta: [f64; 3], k: [f64; 3] },
     /// Schlick with r0 per channel.
     Schlick { r0: [f32; 3] },
     /// Exact dielectric with relative index eta (F is grey).
@@ -166,6 +171,8 @@ impl GgxKernel {
             Fresnel::Conductor { eta, k } => KernelFresnel::Conductor {
                 a: [0, 1, 2].map(|i| (eta[i] * eta[i] - k[i] * k[i]) as f32),
                 b: [0, 1, 2].map(|i| (4.0 * eta[i] * eta[i] * k[i] * k[i]) as f32),
+                eta: [eta[0], eta[1], eta[2]],
+                k: [k[0], k[1], k[2]],
             },
             Fresnel::Schlick { r0 } => KernelFresnel::Schlick { r0: [r0[0] as f32, r0[1] as f32, r0[2] as f32] },
             Fresnel::Dielectric { eta } => KernelFresnel::Dielectric { eta2: (eta * eta) as f32 },
@@ -203,9 +210,14 @@ impl GgxKernel {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     unsafe fn run_avx512(&self, wo: [&[f32]; 3], wi: [&[f32]; 3], out: [&mut [f32]; 3]) {
-        if let KernelFresnel::Conductor { a, b } = self.fresnel {
-            // SAFETY: same target features as this function.
-            unsafe { avx512::ggx_conductor(self, a, b, wo, wi, out) };
+        if let KernelFresnel::Conductor { a, b, eta, k } = self.fresnel {
+            match FresnelSpline::cached(eta, k) {
+                // SAFETY (both calls): same target features as this function.
+                Some(spline) => unsafe {
+                    avx512::ggx_conductor::<true>(self, a, b, &spline.scaled(self.scale), wo, wi, out)
+                },
+                None => unsafe { avx512::ggx_conductor::<false>(self, a, b, &FresnelSpline::ZERO, wo, wi, out) },
+            }
             return;
         }
         self.run_generic(wo, wi, out)
@@ -225,7 +237,7 @@ impl GgxKernel {
         let [r, g, b] = out;
         let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
         match self.fresnel {
-            KernelFresnel::Conductor { a, b: bb } => {
+            KernelFresnel::Conductor { a, b: bb, .. } => {
                 for k in 0..n {
                     let (common, _, c2, valid) = self.geometry(ox[k], oy[k], oz[k], ix[k], iy[k], iz[k]);
                     let s2 = 1.0 - c2;
@@ -313,6 +325,104 @@ impl GgxKernel {
     }
 }
 
+/// Segments of the conductor Fresnel spline over cos(theta) in [0, 1].
+const SPLINE_SEGMENTS: usize = 32;
+/// Coefficients per segment (a quartic).
+const SPLINE_COEFFS: usize = 5;
+/// Largest relative error of the spline against the exact reflectance that the fit accepts.
+const SPLINE_TOLERANCE: f64 = 1e-6;
+
+/// Conductor Fresnel reflectance, per channel, as a piecewise quartic in cos(theta) over 32
+/// equal segments, each interpolating the exact reflectance (Born & Wolf 13.2) at five Chebyshev
+/// nodes. The AVX-512 kernel evaluates it with in-register table lookups instead of the four
+/// square roots and the division of the exact form. The fit is checked against the exact
+/// reflectance at 33 points of every segment and refused beyond 1e-6 relative error (indices
+/// near 1, where a Brewster-like dip is too sharp for it), in which case the kernel evaluates
+/// the exact form.
+#[derive(Clone, Debug)]
+struct FresnelSpline {
+    /// q[channel][power][segment]: F = sum over p of q[p] u^p, u = 32 cos(theta) - segment.
+    q: [[[f32; SPLINE_SEGMENTS]; SPLINE_COEFFS]; 3],
+}
+
+impl FresnelSpline {
+    const ZERO: FresnelSpline = FresnelSpline { q: [[[0.0; SPLINE_SEGMENTS]; SPLINE_COEFFS]; 3] };
+
+    /// The spline for (eta, k), fitted once per thread and index (a render or a benchmark
+    /// evaluates one material in many batches); None where the fit is refused.
+    fn cached(eta: [f64; 3], k: [f64; 3]) -> Option<FresnelSpline> {
+        type Entry = ([u64; 6], Option<FresnelSpline>);
+        thread_local! {
+            static LAST: std::cell::RefCell<Option<Entry>> = const { std::cell::RefCell::new(None) };
+        }
+        let key = [eta[0], eta[1], eta[2], k[0], k[1], k[2]].map(f64::to_bits);
+        LAST.with(|cell| {
+            let mut last = cell.borrow_mut();
+            match &*last {
+                Some((kk, sp)) if *kk == key => sp.clone(),
+                _ => {
+                    let sp = FresnelSpline::fit(eta, k);
+                    *last = Some((key, sp.clone()));
+                    sp
+                }
+            }
+        })
+    }
+
+    fn fit(eta: [f64; 3], k: [f64; 3]) -> Option<FresnelSpline> {
+        let n = SPLINE_COEFFS;
+        let nodes: [f64; SPLINE_COEFFS] =
+            std::array::from_fn(|m| 0.5 * (1.0 - ((2 * m + 1) as f64 * std::f64::consts::PI / (2 * n) as f64).cos()));
+        let mut sp = FresnelSpline::ZERO;
+        for ch in 0..3 {
+            for j in 0..SPLINE_SEGMENTS {
+                let exact =
+                    |u: f64| crate::fresnel::fr_conductor_real((j as f64 + u) / SPLINE_SEGMENTS as f64, eta[ch], k[ch]);
+                // Newton's divided differences at the nodes, then the power basis in u.
+                let mut d: [f64; SPLINE_COEFFS] = std::array::from_fn(|m| exact(nodes[m]));
+                for level in 1..n {
+                    for m in (level..n).rev() {
+                        d[m] = (d[m] - d[m - 1]) / (nodes[m] - nodes[m - level]);
+                    }
+                }
+                let mut poly = [0.0f64; SPLINE_COEFFS];
+                poly[0] = d[n - 1];
+                for m in (0..n - 1).rev() {
+                    // poly <- poly (u - x_m) + d_m
+                    for p in (1..n).rev() {
+                        poly[p] = poly[p - 1] - nodes[m] * poly[p];
+                    }
+                    poly[0] = d[m] - nodes[m] * poly[0];
+                }
+                let q32 = poly.map(|v| v as f32);
+                for i in 0..=32 {
+                    let u = i as f64 / 32.0;
+                    let approx = q32.iter().rev().fold(0.0f64, |acc, &c| acc * u + c as f64);
+                    let e = exact(u);
+                    if !((approx - e).abs() <= SPLINE_TOLERANCE * e) {
+                        return None;
+                    }
+                }
+                for (row, &q) in sp.q[ch].iter_mut().zip(&q32) {
+                    row[j] = q;
+                }
+            }
+        }
+        Some(sp)
+    }
+
+    /// The spline times a per-channel factor.
+    fn scaled(&self, s: [f32; 3]) -> FresnelSpline {
+        let mut out = self.clone();
+        for (ch, table) in out.q.iter_mut().enumerate() {
+            for v in table.iter_mut().flatten() {
+                *v *= s[ch];
+            }
+        }
+        out
+    }
+}
+
 /// The GGX conductor kernel written with AVX-512 intrinsics: sixteen pairs at a time, square
 /// roots of the Fresnel term by reciprocal-square-root estimates refined with one Newton step
 /// (relative error ~1e-7, like the hardware square root in f32, at a third of its cost), and
@@ -320,7 +430,7 @@ impl GgxKernel {
 /// fetched into the cache before being overwritten.
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::GgxKernel;
+    use super::{FresnelSpline, GgxKernel, SPLINE_COEFFS, SPLINE_SEGMENTS};
     use std::arch::x86_64::*;
 
     /// sqrt(x) for x > 0 from the 14-bit estimate of 1/sqrt(x) and one Newton step
@@ -335,15 +445,14 @@ mod avx512 {
         _mm512_mul_ps(xy, h)
     }
 
-    /// Sixteen evaluations. Unit directions are assumed, so that the half-vector cosine is
-    /// c^2 = |wo + wi|^2 / 4.
+    /// The geometric part of sixteen evaluations: |h|^2 for the unnormalised half vector
+    /// h = wo + wi, t = hx^2/ax^2 + hy^2/ay^2 + hz^2 (GGX: D = |h|^4 / (pi ax ay t^2)), and the
+    /// Smith denominator g with G / (4 cos_o cos_i) = 1 / g.
     #[inline]
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
-    fn lane16(
+    fn geometry16(
         k: &GgxKernel,
-        fa: [f32; 3],
-        fb: [f32; 3],
         ox: __m512,
         oy: __m512,
         oz: __m512,
@@ -351,17 +460,12 @@ mod avx512 {
         iy: __m512,
         iz: __m512,
     ) -> (__m512, __m512, __m512) {
-        let zero = _mm512_setzero_ps();
-        let one = _mm512_set1_ps(1.0);
-        let tiny = _mm512_set1_ps(1e-30);
         let hx = _mm512_add_ps(ox, ix);
         let hy = _mm512_add_ps(oy, iy);
         let hz = _mm512_add_ps(oz, iz);
         // |h|^2 from the summed components keeps its precision near back-scattering, where
         // 1 + wo.wi would cancel.
         let len2 = _mm512_fmadd_ps(hx, hx, _mm512_fmadd_ps(hy, hy, _mm512_mul_ps(hz, hz)));
-        let c2 = _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(0.25), len2), one);
-        // GGX with the unnormalised half vector: D = |h|^4 / (pi ax ay t^2).
         let t = _mm512_fmadd_ps(
             _mm512_mul_ps(hx, hx),
             _mm512_set1_ps(k.inv_ax2),
@@ -384,6 +488,78 @@ mod avx512 {
         } else {
             _mm512_mul_ps(_mm512_add_ps(oz, so), _mm512_add_ps(iz, si))
         };
+        (len2, t, gden)
+    }
+
+    /// Sixteen evaluations with the Fresnel spline (scaled by the kernel's per-channel factor).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    #[allow(clippy::too_many_arguments)]
+    fn lane16_spline(
+        k: &GgxKernel,
+        sp: &FresnelSpline,
+        ox: __m512,
+        oy: __m512,
+        oz: __m512,
+        ix: __m512,
+        iy: __m512,
+        iz: __m512,
+    ) -> (__m512, __m512, __m512) {
+        let zero = _mm512_setzero_ps();
+        let (len2, t, gden) = geometry16(k, ox, oy, oz, ix, iy, iz);
+        // 32 cos(theta_h) = 16 |h| for unit directions, its segment and the offset in it.
+        let x = _mm512_min_ps(
+            _mm512_mul_ps(fast_sqrt(_mm512_max_ps(len2, _mm512_set1_ps(1e-30))), _mm512_set1_ps(16.0)),
+            _mm512_set1_ps(SPLINE_SEGMENTS as f32),
+        );
+        let seg = _mm512_min_epi32(_mm512_cvttps_epi32(x), _mm512_set1_epi32(SPLINE_SEGMENTS as i32 - 1));
+        let u = _mm512_sub_ps(x, _mm512_cvtepi32_ps(seg));
+        // Each coefficient table is 32 floats: two registers, one two-source permutation.
+        let channel = |ch: usize| -> __m512 {
+            let q = |p: usize| {
+                let row = sp.q[ch][p].as_ptr();
+                // SAFETY: each row holds 32 floats.
+                unsafe { _mm512_permutex2var_ps(_mm512_loadu_ps(row), seg, _mm512_loadu_ps(row.add(16))) }
+            };
+            let mut acc = q(SPLINE_COEFFS - 1);
+            for p in (0..SPLINE_COEFFS - 1).rev() {
+                acc = _mm512_fmadd_ps(acc, u, q(p));
+            }
+            acc
+        };
+        let den = _mm512_mul_ps(_mm512_mul_ps(t, t), gden);
+        let common = _mm512_div_ps(_mm512_mul_ps(len2, len2), den);
+        let valid = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(oz, zero)
+            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(iz, zero)
+            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(den, _mm512_set1_ps(1e-37));
+        (
+            _mm512_maskz_mul_ps(valid, channel(0), common),
+            _mm512_maskz_mul_ps(valid, channel(1), common),
+            _mm512_maskz_mul_ps(valid, channel(2), common),
+        )
+    }
+
+    /// Sixteen evaluations with the exact Fresnel term. Unit directions are assumed, so that
+    /// the half-vector cosine is c^2 = |wo + wi|^2 / 4.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    #[allow(clippy::too_many_arguments)]
+    fn lane16(
+        k: &GgxKernel,
+        fa: [f32; 3],
+        fb: [f32; 3],
+        ox: __m512,
+        oy: __m512,
+        oz: __m512,
+        ix: __m512,
+        iy: __m512,
+        iz: __m512,
+    ) -> (__m512, __m512, __m512) {
+        let zero = _mm512_setzero_ps();
+        let one = _mm512_set1_ps(1.0);
+        let tiny = _mm512_set1_ps(1e-30);
+        let (len2, t, gden) = geometry16(k, ox, oy, oz, ix, iy, iz);
+        let c2 = _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(0.25), len2), one);
         let s2 = _mm512_sub_ps(one, c2);
         let s4 = _mm512_mul_ps(s2, s2);
         let two_c2 = _mm512_add_ps(c2, c2);
@@ -418,11 +594,15 @@ mod avx512 {
         (_mm512_maskz_mov_ps(valid, r), _mm512_maskz_mov_ps(valid, g), _mm512_maskz_mov_ps(valid, b))
     }
 
+    /// Software-prefetch distance of the input streams, in floats.
+    const PREFETCH: usize = 1024;
+
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn ggx_conductor(
+    pub(super) unsafe fn ggx_conductor<const SPLINE: bool>(
         k: &GgxKernel,
         fa: [f32; 3],
         fb: [f32; 3],
+        sp: &FresnelSpline,
         wo: [&[f32]; 3],
         wi: [&[f32]; 3],
         out: [&mut [f32]; 3],
@@ -439,7 +619,11 @@ mod avx512 {
         unsafe {
             let run_masked = |i: usize, m: __mmask16| {
                 let ld = |q: *const f32| _mm512_maskz_loadu_ps(m, q.add(i));
-                let (vr, vg, vb) = lane16(k, fa, fb, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]));
+                let (vr, vg, vb) = if SPLINE {
+                    lane16_spline(k, sp, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
+                } else {
+                    lane16(k, fa, fb, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
+                };
                 _mm512_mask_storeu_ps(pr.add(i), m, vr);
                 _mm512_mask_storeu_ps(pg.add(i), m, vg);
                 _mm512_mask_storeu_ps(pb.add(i), m, vb);
@@ -449,8 +633,20 @@ mod avx512 {
             }
             let mut i = head;
             while i + 16 <= n {
+                // The hardware prefetchers stop at 4 KiB page boundaries; with six input
+                // streams that leaves the loads waiting on memory after each crossing, so
+                // each stream is also fetched PREFETCH floats ahead.
+                if i + PREFETCH < n {
+                    for q in p {
+                        _mm_prefetch::<_MM_HINT_T0>(q.add(i + PREFETCH) as *const i8);
+                    }
+                }
                 let ld = |q: *const f32| _mm512_loadu_ps(q.add(i));
-                let (vr, vg, vb) = lane16(k, fa, fb, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]));
+                let (vr, vg, vb) = if SPLINE {
+                    lane16_spline(k, sp, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
+                } else {
+                    lane16(k, fa, fb, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
+                };
                 if stream {
                     _mm512_stream_ps(pr.add(i), vr);
                     _mm512_stream_ps(pg.add(i), vg);
@@ -469,5 +665,46 @@ mod avx512 {
                 _mm_sfence();
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fresnel::{SEED_CONDUCTORS, fr_conductor_real, metals_rgb::METALS};
+    use crate::sampling::Sampler;
+
+    fn spline_value(sp: &FresnelSpline, ch: usize, c: f64) -> f64 {
+        let x = (c * SPLINE_SEGMENTS as f64).min(SPLINE_SEGMENTS as f64);
+        let j = (x as usize).min(SPLINE_SEGMENTS - 1);
+        let u = x - j as f64;
+        (0..SPLINE_COEFFS).rev().fold(0.0, |acc, p| acc * u + sp.q[ch][p][j] as f64)
+    }
+
+    #[test]
+    fn fresnel_spline_fits_every_metal_preset_within_tolerance() {
+        let mut s = Sampler::new(3, 1);
+        let presets =
+            METALS.iter().map(|m| (m.symbol, m.eta, m.k)).chain(SEED_CONDUCTORS.iter().map(|m| (m.name, m.eta, m.k)));
+        for (name, eta, k) in presets {
+            let sp = FresnelSpline::fit(eta, k).unwrap_or_else(|| panic!("{name}: fit refused"));
+            for i in 0..20_000 {
+                // Random cosines, plus the ends and the segment boundaries.
+                let c = if i < 33 { i as f64 / 32.0 } else { s.next_1d() };
+                for ch in 0..3 {
+                    let e = fr_conductor_real(c, eta[ch], k[ch]);
+                    let got = spline_value(&sp, ch, c);
+                    assert!((got - e).abs() <= 1.5e-6 * e, "{name} channel {ch} at cos {c}: {got} vs {e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fresnel_spline_refuses_what_it_cannot_fit() {
+        // A sharp Brewster-like dip (eta 10, k 0.5), and a reflectance that vanishes (eta 1, k 0).
+        assert!(FresnelSpline::fit([10.0, 0.2, 0.2], [0.5, 3.0, 3.0]).is_none());
+        assert!(FresnelSpline::fit([1.0, 0.2, 0.2], [0.0, 3.0, 3.0]).is_none());
+        assert!(FresnelSpline::fit([0.2, 0.2, 0.2], [3.0, 3.0, 3.0]).is_some());
     }
 }

@@ -27,6 +27,10 @@ fn batch_matches_scalar_at_every_level() {
     let materials = [
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
         r#"{"type":"microfacet","reflectance":[0.9,0.8,0.7],"distribution":{"type":"ggx","alpha_x":0.05,"alpha_y":0.6},"fresnel":{"type":"conductor","eta":[2.5,1.0,0.2],"k":[3.4,0.5,4.0]},"masking":"smith-correlated"}"#,
+        // Aluminium, the hardest metal preset for the AVX-512 kernel's Fresnel spline, and an
+        // index whose Brewster-like dip the spline refuses (the exact Fresnel form instead).
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.5},"fresnel":{"type":"conductor","material":"Al"}}"#,
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","eta":[10.0,1.0,0.2],"k":[0.5,0.5,4.0]}}"#,
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.02},"fresnel":{"type":"schlick","r0":[0.04,0.5,0.9]}}"#,
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":1.5},"fresnel":{"type":"dielectric","eta":1.5}}"#,
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.4},"fresnel":{"type":"none"}}"#,
@@ -74,4 +78,21 @@ fn batch_matches_scalar_at_every_level() {
             }
         }
     }
+}
+
+#[test]
+fn conductor_kernel_takes_the_spline_only_where_it_fits() {
+    if !SimdLevel::Avx512.available() {
+        eprintln!("AVX-512 not available on this CPU: the spline is not used");
+        return;
+    }
+    let build = |m: &str| MaterialDesc::from_json_str(m).unwrap().build().unwrap();
+    let gold = build(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
+    );
+    let dip = build(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","eta":[10,1,1],"k":[0.5,3,3]}}"#,
+    );
+    assert!(brdfkit::batch::path_name(&gold).contains("spline"));
+    assert!(!brdfkit::batch::path_name(&dip).contains("spline"));
 }

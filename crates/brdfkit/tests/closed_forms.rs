@@ -66,9 +66,11 @@ fn oren_nayar_matches_the_paper_formula() {
     let s2 = sigma.to_radians().powi(2);
     let (a, b) = (1.0 - 0.5 * s2 / (s2 + 0.33), 0.45 * s2 / (s2 + 0.09));
     let on = OrenNayar::new(Rgb::splat(1.0), sigma);
-    for &(ti, pi, to, po) in &[(0.3, 0.1, 1.1, 0.5), (1.2, 2.0, 0.4, 2.3), (0.9, 0.0, 0.9, 3.0), (0.5, 1.0, 1.4, 1.0)] {
+    let angles: [(f64, f64, f64, f64); 4] =
+        [(0.3, 0.1, 1.1, 0.5), (1.2, 2.0, 0.4, 2.3), (0.9, 0.0, 0.9, 3.0), (0.5, 1.0, 1.4, 1.0)];
+    for (ti, pi, to, po) in angles {
         let (alpha, beta): (f64, f64) = (f64::max(ti, to), f64::min(ti, to));
-        let expect = FRAC_1_PI * (a + b * f64::max(0.0, (pi - po as f64).cos()) * alpha.sin() * beta.tan());
+        let expect = FRAC_1_PI * (a + b * f64::max(0.0, (pi - po).cos()) * alpha.sin() * beta.tan());
         let got = on.f(spherical_direction(to, po), spherical_direction(ti, pi), R)[0];
         assert!((got - expect).abs() < 1e-12 * expect, "{got} vs {expect}");
     }
@@ -232,10 +234,10 @@ fn rough_dielectric_tends_to_smooth_fresnel() {
     let mut s = Sampler::new(9, 0);
     let (mut refl, n) = (0.0, 200_000);
     for _ in 0..n {
-        if let Some(x) = b.sample_f(wo, s.next_1d(), s.next_2d(), TransportMode::Importance) {
-            if x.wi.z > 0.0 {
-                refl += x.weight()[0];
-            }
+        if let Some(x) = b.sample_f(wo, s.next_1d(), s.next_2d(), TransportMode::Importance)
+            && x.wi.z > 0.0
+        {
+            refl += x.weight()[0];
         }
     }
     let refl = refl / n as f64;

@@ -21,7 +21,7 @@ pub struct Args {
 }
 
 /// Pairs handed to one task.
-const CHUNK: usize = 1 << 14;
+const CHUNK: usize = 1 << 16;
 
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
