@@ -82,7 +82,7 @@ pub fn f_batch_at_level(
 pub fn path_name(bsdf: &Bsdf) -> &'static str {
     match GgxKernel::for_bsdf(bsdf) {
         Some(GgxKernel { fresnel: KernelFresnel::Conductor { eta, k, .. }, .. })
-            if cpu_has_avx512() && FresnelSpline::cached(eta, k).is_some() =>
+            if cpu_has_avx512() && FresnelSpline::with_cached(eta, k, |sp| sp.is_some()) =>
         {
             "vectorised GGX kernel (f32, AVX-512, conductor Fresnel spline)"
         }
@@ -133,8 +133,8 @@ fn cpu_has_avx2() -> bool {
 enum KernelFresnel {
     /// F = 1.
     One,
-    /// Exact conductor: A = eta^2 - k^2, B = 4 eta^2 k^2 per channel, and eta, k themselves.
-    Conductor { a: [f32; 3], b: [f32; 3], eta: [f64; 3], k: [f64; 3] },
+    /// Conductor with complex index eta + i k per channel.
+    Conductor { eta: [f64; 3], k: [f64; 3] },
     /// Schlick with r0 per channel.
     Schlick { r0: [f32; 3] },
     /// Exact dielectric with relative index eta (F is grey).
@@ -168,12 +168,9 @@ impl GgxKernel {
         };
         let fresnel = match *fresnel {
             Fresnel::None => KernelFresnel::One,
-            Fresnel::Conductor { eta, k } => KernelFresnel::Conductor {
-                a: [0, 1, 2].map(|i| (eta[i] * eta[i] - k[i] * k[i]) as f32),
-                b: [0, 1, 2].map(|i| (4.0 * eta[i] * eta[i] * k[i] * k[i]) as f32),
-                eta: [eta[0], eta[1], eta[2]],
-                k: [k[0], k[1], k[2]],
-            },
+            Fresnel::Conductor { eta, k } => {
+                KernelFresnel::Conductor { eta: [eta[0], eta[1], eta[2]], k: [k[0], k[1], k[2]] }
+            }
             Fresnel::Schlick { r0 } => KernelFresnel::Schlick { r0: [r0[0] as f32, r0[1] as f32, r0[2] as f32] },
             Fresnel::Dielectric { eta } => KernelFresnel::Dielectric { eta2: (eta * eta) as f32 },
         };
@@ -210,13 +207,11 @@ impl GgxKernel {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     unsafe fn run_avx512(&self, wo: [&[f32]; 3], wi: [&[f32]; 3], out: [&mut [f32]; 3]) {
-        if let KernelFresnel::Conductor { a, b, eta, k } = self.fresnel {
-            match FresnelSpline::cached(eta, k) {
-                // SAFETY (both calls): same target features as this function.
-                Some(spline) => unsafe {
-                    avx512::ggx_conductor::<true>(self, a, b, &spline.scaled(self.scale), wo, wi, out)
-                },
-                None => unsafe { avx512::ggx_conductor::<false>(self, a, b, &FresnelSpline::ZERO, wo, wi, out) },
+        if let KernelFresnel::Conductor { eta, k } = self.fresnel {
+            // SAFETY (both calls): same target features as this function.
+            match FresnelSpline::with_cached(eta, k, |sp| sp.map(|sp| sp.scaled(self.scale))) {
+                Some(spline) => unsafe { avx512::ggx_conductor(self, &spline, wo, wi, out) },
+                None => unsafe { avx512::ggx_conductor(self, &ExactConductor::new(eta, k), wo, wi, out) },
             }
             return;
         }
@@ -237,7 +232,8 @@ impl GgxKernel {
         let [r, g, b] = out;
         let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
         match self.fresnel {
-            KernelFresnel::Conductor { a, b: bb, .. } => {
+            KernelFresnel::Conductor { eta, k } => {
+                let ExactConductor { a, b: bb } = ExactConductor::new(eta, k);
                 for k in 0..n {
                     let (common, _, c2, valid) = self.geometry(ox[k], oy[k], oz[k], ix[k], iy[k], iz[k]);
                     let s2 = 1.0 - c2;
@@ -325,6 +321,23 @@ impl GgxKernel {
     }
 }
 
+/// The constants of the exact conductor Fresnel form in f32, per channel: A = eta^2 - k^2 and
+/// B = 4 eta^2 k^2, so that a^2 + b^2 = sqrt((A - sin^2)^2 + B).
+#[derive(Clone, Copy, Debug)]
+struct ExactConductor {
+    a: [f32; 3],
+    b: [f32; 3],
+}
+
+impl ExactConductor {
+    fn new(eta: [f64; 3], k: [f64; 3]) -> ExactConductor {
+        ExactConductor {
+            a: [0, 1, 2].map(|i| (eta[i] * eta[i] - k[i] * k[i]) as f32),
+            b: [0, 1, 2].map(|i| (4.0 * eta[i] * eta[i] * k[i] * k[i]) as f32),
+        }
+    }
+}
+
 /// Segments of the conductor Fresnel spline over cos(theta) in [0, 1].
 const SPLINE_SEGMENTS: usize = 32;
 /// Coefficients per segment (a quartic).
@@ -346,11 +359,9 @@ struct FresnelSpline {
 }
 
 impl FresnelSpline {
-    const ZERO: FresnelSpline = FresnelSpline { q: [[[0.0; SPLINE_SEGMENTS]; SPLINE_COEFFS]; 3] };
-
-    /// The spline for (eta, k), fitted once per thread and index (a render or a benchmark
-    /// evaluates one material in many batches); None where the fit is refused.
-    fn cached(eta: [f64; 3], k: [f64; 3]) -> Option<FresnelSpline> {
+    /// `f` of the spline for (eta, k), fitted once per thread and index (a benchmark or a render
+    /// evaluates one material in many batches), or of None where the fit is refused.
+    fn with_cached<R>(eta: [f64; 3], k: [f64; 3], f: impl FnOnce(Option<&FresnelSpline>) -> R) -> R {
         type Entry = ([u64; 6], Option<FresnelSpline>);
         thread_local! {
             static LAST: std::cell::RefCell<Option<Entry>> = const { std::cell::RefCell::new(None) };
@@ -358,14 +369,10 @@ impl FresnelSpline {
         let key = [eta[0], eta[1], eta[2], k[0], k[1], k[2]].map(f64::to_bits);
         LAST.with(|cell| {
             let mut last = cell.borrow_mut();
-            match &*last {
-                Some((kk, sp)) if *kk == key => sp.clone(),
-                _ => {
-                    let sp = FresnelSpline::fit(eta, k);
-                    *last = Some((key, sp.clone()));
-                    sp
-                }
+            if !matches!(&*last, Some((kk, _)) if *kk == key) {
+                *last = Some((key, FresnelSpline::fit(eta, k)));
             }
+            f(last.as_ref().and_then(|(_, sp)| sp.as_ref()))
         })
     }
 
@@ -373,7 +380,7 @@ impl FresnelSpline {
         let n = SPLINE_COEFFS;
         let nodes: [f64; SPLINE_COEFFS] =
             std::array::from_fn(|m| 0.5 * (1.0 - ((2 * m + 1) as f64 * std::f64::consts::PI / (2 * n) as f64).cos()));
-        let mut sp = FresnelSpline::ZERO;
+        let mut sp = FresnelSpline { q: [[[0.0; SPLINE_SEGMENTS]; SPLINE_COEFFS]; 3] };
         for ch in 0..3 {
             for j in 0..SPLINE_SEGMENTS {
                 let exact =
@@ -413,24 +420,19 @@ impl FresnelSpline {
 
     /// The spline times a per-channel factor.
     fn scaled(&self, s: [f32; 3]) -> FresnelSpline {
-        let mut out = self.clone();
-        for (ch, table) in out.q.iter_mut().enumerate() {
-            for v in table.iter_mut().flatten() {
-                *v *= s[ch];
-            }
-        }
-        out
+        FresnelSpline { q: std::array::from_fn(|ch| self.q[ch].map(|row| row.map(|v| v * s[ch]))) }
     }
 }
 
-/// The GGX conductor kernel written with AVX-512 intrinsics: sixteen pairs at a time, square
-/// roots of the Fresnel term by reciprocal-square-root estimates refined with one Newton step
-/// (relative error ~1e-7, like the hardware square root in f32, at a third of its cost), and
-/// non-temporal stores of the results, which are not read back soon and would otherwise be
-/// fetched into the cache before being overwritten.
+/// The GGX conductor kernel written with AVX-512 intrinsics: sixteen pairs at a time, the
+/// Fresnel term from the spline or, where the spline is refused, in the exact form with square
+/// roots by reciprocal-square-root estimates refined with one Newton step (relative error ~1e-7,
+/// like the hardware square root in f32, at a third of its cost), software prefetching of the
+/// inputs, and non-temporal stores of the results, which are not read back soon and would
+/// otherwise be fetched into the cache before being overwritten.
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::{FresnelSpline, GgxKernel, SPLINE_COEFFS, SPLINE_SEGMENTS};
+    use super::{ExactConductor, FresnelSpline, GgxKernel, SPLINE_COEFFS, SPLINE_SEGMENTS};
     use std::arch::x86_64::*;
 
     /// sqrt(x) for x > 0 from the 14-bit estimate of 1/sqrt(x) and one Newton step
@@ -450,16 +452,7 @@ mod avx512 {
     /// Smith denominator g with G / (4 cos_o cos_i) = 1 / g.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    #[allow(clippy::too_many_arguments)]
-    fn geometry16(
-        k: &GgxKernel,
-        ox: __m512,
-        oy: __m512,
-        oz: __m512,
-        ix: __m512,
-        iy: __m512,
-        iz: __m512,
-    ) -> (__m512, __m512, __m512) {
+    fn geometry16(k: &GgxKernel, [ox, oy, oz, ix, iy, iz]: [__m512; 6]) -> (__m512, __m512, __m512) {
         let hx = _mm512_add_ps(ox, ix);
         let hy = _mm512_add_ps(oy, iy);
         let hz = _mm512_add_ps(oz, iz);
@@ -491,118 +484,115 @@ mod avx512 {
         (len2, t, gden)
     }
 
-    /// Sixteen evaluations with the Fresnel spline (scaled by the kernel's per-channel factor).
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    #[allow(clippy::too_many_arguments)]
-    fn lane16_spline(
-        k: &GgxKernel,
-        sp: &FresnelSpline,
-        ox: __m512,
-        oy: __m512,
-        oz: __m512,
-        ix: __m512,
-        iy: __m512,
-        iz: __m512,
-    ) -> (__m512, __m512, __m512) {
-        let zero = _mm512_setzero_ps();
-        let (len2, t, gden) = geometry16(k, ox, oy, oz, ix, iy, iz);
-        // 32 cos(theta_h) = 16 |h| for unit directions, its segment and the offset in it.
-        let x = _mm512_min_ps(
-            _mm512_mul_ps(fast_sqrt(_mm512_max_ps(len2, _mm512_set1_ps(1e-30))), _mm512_set1_ps(16.0)),
-            _mm512_set1_ps(SPLINE_SEGMENTS as f32),
-        );
-        let seg = _mm512_min_epi32(_mm512_cvttps_epi32(x), _mm512_set1_epi32(SPLINE_SEGMENTS as i32 - 1));
-        let u = _mm512_sub_ps(x, _mm512_cvtepi32_ps(seg));
-        // Each coefficient table is 32 floats: two registers, one two-source permutation.
-        let channel = |ch: usize| -> __m512 {
-            let q = |p: usize| {
-                let row = sp.q[ch][p].as_ptr();
-                // SAFETY: each row holds 32 floats.
-                unsafe { _mm512_permutex2var_ps(_mm512_loadu_ps(row), seg, _mm512_loadu_ps(row.add(16))) }
-            };
-            let mut acc = q(SPLINE_COEFFS - 1);
-            for p in (0..SPLINE_COEFFS - 1).rev() {
-                acc = _mm512_fmadd_ps(acc, u, q(p));
-            }
-            acc
-        };
-        let den = _mm512_mul_ps(_mm512_mul_ps(t, t), gden);
-        let common = _mm512_div_ps(_mm512_mul_ps(len2, len2), den);
-        let valid = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(oz, zero)
-            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(iz, zero)
-            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(den, _mm512_set1_ps(1e-37));
-        (
-            _mm512_maskz_mul_ps(valid, channel(0), common),
-            _mm512_maskz_mul_ps(valid, channel(1), common),
-            _mm512_maskz_mul_ps(valid, channel(2), common),
-        )
+    /// The Fresnel part of the kernel: f(wo, wi) for sixteen pairs of unit directions
+    /// (wo x, y, z, wi x, y, z), in the exact form or from the spline.
+    pub(super) trait Lanes {
+        /// # Safety
+        /// The CPU supports AVX-512F.
+        unsafe fn eval(&self, k: &GgxKernel, d: [__m512; 6]) -> (__m512, __m512, __m512);
     }
 
-    /// Sixteen evaluations with the exact Fresnel term. Unit directions are assumed, so that
-    /// the half-vector cosine is c^2 = |wo + wi|^2 / 4.
+    /// The valid pairs: both directions above the surface and a representable denominator.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    #[allow(clippy::too_many_arguments)]
-    fn lane16(
-        k: &GgxKernel,
-        fa: [f32; 3],
-        fb: [f32; 3],
-        ox: __m512,
-        oy: __m512,
-        oz: __m512,
-        ix: __m512,
-        iy: __m512,
-        iz: __m512,
-    ) -> (__m512, __m512, __m512) {
+    fn valid16(d: &[__m512; 6], den: __m512) -> __mmask16 {
         let zero = _mm512_setzero_ps();
-        let one = _mm512_set1_ps(1.0);
-        let tiny = _mm512_set1_ps(1e-30);
-        let (len2, t, gden) = geometry16(k, ox, oy, oz, ix, iy, iz);
-        let c2 = _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(0.25), len2), one);
-        let s2 = _mm512_sub_ps(one, c2);
-        let s4 = _mm512_mul_ps(s2, s2);
-        let two_c2 = _mm512_add_ps(c2, c2);
-        // Exact conductor Fresnel (Born & Wolf 13.2) with p = a^2 + b^2 = |n^2 - sin^2| and
-        // 2 a cos: F = num / den, num = (p + c^2 - 2ac)(c^2 p + s^4),
-        // den = (p + c^2 + 2ac)(c^2 p + s^4 + 2ac s^2).
-        let fresnel = |a: f32, b: f32| -> (__m512, __m512) {
-            let t0 = _mm512_sub_ps(_mm512_set1_ps(a), s2);
-            let p = fast_sqrt(_mm512_max_ps(_mm512_fmadd_ps(t0, t0, _mm512_set1_ps(b)), tiny));
-            let ac2 = fast_sqrt(_mm512_max_ps(_mm512_mul_ps(_mm512_add_ps(p, t0), two_c2), tiny));
-            let t1 = _mm512_add_ps(p, c2);
-            let t3 = _mm512_fmadd_ps(c2, p, s4);
+        _mm512_cmp_ps_mask::<_CMP_GT_OQ>(d[2], zero)
+            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(d[5], zero)
+            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(den, _mm512_set1_ps(1e-37))
+    }
+
+    /// The spline, scaled by the kernel's per-channel factor.
+    impl Lanes for FresnelSpline {
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn eval(&self, k: &GgxKernel, d: [__m512; 6]) -> (__m512, __m512, __m512) {
+            let sp = self;
+            let (len2, t, gden) = geometry16(k, d);
+            // 32 cos(theta_h) = 16 |h| for unit directions, its segment and the offset in it.
+            let x = _mm512_min_ps(
+                _mm512_mul_ps(fast_sqrt(_mm512_max_ps(len2, _mm512_set1_ps(1e-30))), _mm512_set1_ps(16.0)),
+                _mm512_set1_ps(SPLINE_SEGMENTS as f32),
+            );
+            let seg = _mm512_min_epi32(_mm512_cvttps_epi32(x), _mm512_set1_epi32(SPLINE_SEGMENTS as i32 - 1));
+            let u = _mm512_sub_ps(x, _mm512_cvtepi32_ps(seg));
+            // Each coefficient table is 32 floats: two registers, one two-source permutation.
+            let channel = |ch: usize| -> __m512 {
+                let q = |p: usize| {
+                    let row = sp.q[ch][p].as_ptr();
+                    // SAFETY: each row holds 32 floats.
+                    unsafe { _mm512_permutex2var_ps(_mm512_loadu_ps(row), seg, _mm512_loadu_ps(row.add(16))) }
+                };
+                let mut acc = q(SPLINE_COEFFS - 1);
+                for p in (0..SPLINE_COEFFS - 1).rev() {
+                    acc = _mm512_fmadd_ps(acc, u, q(p));
+                }
+                acc
+            };
+            let den = _mm512_mul_ps(_mm512_mul_ps(t, t), gden);
+            let common = _mm512_div_ps(_mm512_mul_ps(len2, len2), den);
+            let valid = valid16(&d, den);
             (
-                _mm512_mul_ps(_mm512_sub_ps(t1, ac2), t3),
-                _mm512_mul_ps(_mm512_add_ps(t1, ac2), _mm512_fmadd_ps(ac2, s2, t3)),
+                _mm512_maskz_mul_ps(valid, channel(0), common),
+                _mm512_maskz_mul_ps(valid, channel(1), common),
+                _mm512_maskz_mul_ps(valid, channel(2), common),
             )
-        };
-        let (nr, dr) = fresnel(fa[0], fb[0]);
-        let (ng, dg) = fresnel(fa[1], fb[1]);
-        let (nb, db) = fresnel(fa[2], fb[2]);
-        // One division: f_c = scale_c n_c |h|^4 / (t^2 G-denominator d_r d_g d_b / d_c).
-        let dgb = _mm512_mul_ps(dg, db);
-        let den = _mm512_mul_ps(_mm512_mul_ps(_mm512_mul_ps(t, t), gden), _mm512_mul_ps(dr, dgb));
-        let len4 = _mm512_mul_ps(len2, len2);
-        let inv = _mm512_div_ps(len4, den);
-        let valid = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(oz, zero)
-            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(iz, zero)
-            & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(den, _mm512_set1_ps(1e-37));
-        let r = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(k.scale[0]), nr), _mm512_mul_ps(dgb, inv));
-        let g = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(k.scale[1]), ng), _mm512_mul_ps(_mm512_mul_ps(dr, db), inv));
-        let b = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(k.scale[2]), nb), _mm512_mul_ps(_mm512_mul_ps(dr, dg), inv));
-        (_mm512_maskz_mov_ps(valid, r), _mm512_maskz_mov_ps(valid, g), _mm512_maskz_mov_ps(valid, b))
+        }
+    }
+
+    /// The exact Fresnel form. Unit directions are assumed, so that the half-vector cosine is
+    /// c^2 = |wo + wi|^2 / 4.
+    impl Lanes for ExactConductor {
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn eval(&self, k: &GgxKernel, d: [__m512; 6]) -> (__m512, __m512, __m512) {
+            let (fa, fb) = (self.a, self.b);
+            let one = _mm512_set1_ps(1.0);
+            let tiny = _mm512_set1_ps(1e-30);
+            let (len2, t, gden) = geometry16(k, d);
+            let c2 = _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(0.25), len2), one);
+            let s2 = _mm512_sub_ps(one, c2);
+            let s4 = _mm512_mul_ps(s2, s2);
+            let two_c2 = _mm512_add_ps(c2, c2);
+            // Exact conductor Fresnel (Born & Wolf 13.2) with p = a^2 + b^2 = |n^2 - sin^2| and
+            // 2 a cos: F = num / den, num = (p + c^2 - 2ac)(c^2 p + s^4),
+            // den = (p + c^2 + 2ac)(c^2 p + s^4 + 2ac s^2).
+            let fresnel = |a: f32, b: f32| -> (__m512, __m512) {
+                let t0 = _mm512_sub_ps(_mm512_set1_ps(a), s2);
+                let p = fast_sqrt(_mm512_max_ps(_mm512_fmadd_ps(t0, t0, _mm512_set1_ps(b)), tiny));
+                let ac2 = fast_sqrt(_mm512_max_ps(_mm512_mul_ps(_mm512_add_ps(p, t0), two_c2), tiny));
+                let t1 = _mm512_add_ps(p, c2);
+                let t3 = _mm512_fmadd_ps(c2, p, s4);
+                (
+                    _mm512_mul_ps(_mm512_sub_ps(t1, ac2), t3),
+                    _mm512_mul_ps(_mm512_add_ps(t1, ac2), _mm512_fmadd_ps(ac2, s2, t3)),
+                )
+            };
+            let (nr, dr) = fresnel(fa[0], fb[0]);
+            let (ng, dg) = fresnel(fa[1], fb[1]);
+            let (nb, db) = fresnel(fa[2], fb[2]);
+            // One division: f_c = scale_c n_c |h|^4 / (t^2 G-denominator d_r d_g d_b / d_c).
+            let dgb = _mm512_mul_ps(dg, db);
+            let den = _mm512_mul_ps(_mm512_mul_ps(_mm512_mul_ps(t, t), gden), _mm512_mul_ps(dr, dgb));
+            let len4 = _mm512_mul_ps(len2, len2);
+            let inv = _mm512_div_ps(len4, den);
+            let valid = valid16(&d, den);
+            let r = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(k.scale[0]), nr), _mm512_mul_ps(dgb, inv));
+            let g =
+                _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(k.scale[1]), ng), _mm512_mul_ps(_mm512_mul_ps(dr, db), inv));
+            let b =
+                _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(k.scale[2]), nb), _mm512_mul_ps(_mm512_mul_ps(dr, dg), inv));
+            (_mm512_maskz_mov_ps(valid, r), _mm512_maskz_mov_ps(valid, g), _mm512_maskz_mov_ps(valid, b))
+        }
     }
 
     /// Software-prefetch distance of the input streams, in floats.
     const PREFETCH: usize = 1024;
 
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn ggx_conductor<const SPLINE: bool>(
+    pub(super) unsafe fn ggx_conductor<L: Lanes>(
         k: &GgxKernel,
-        fa: [f32; 3],
-        fb: [f32; 3],
-        sp: &FresnelSpline,
+        lanes: &L,
         wo: [&[f32]; 3],
         wi: [&[f32]; 3],
         out: [&mut [f32]; 3],
@@ -619,11 +609,7 @@ mod avx512 {
         unsafe {
             let run_masked = |i: usize, m: __mmask16| {
                 let ld = |q: *const f32| _mm512_maskz_loadu_ps(m, q.add(i));
-                let (vr, vg, vb) = if SPLINE {
-                    lane16_spline(k, sp, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
-                } else {
-                    lane16(k, fa, fb, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
-                };
+                let (vr, vg, vb) = lanes.eval(k, p.map(ld));
                 _mm512_mask_storeu_ps(pr.add(i), m, vr);
                 _mm512_mask_storeu_ps(pg.add(i), m, vg);
                 _mm512_mask_storeu_ps(pb.add(i), m, vb);
@@ -642,11 +628,7 @@ mod avx512 {
                     }
                 }
                 let ld = |q: *const f32| _mm512_loadu_ps(q.add(i));
-                let (vr, vg, vb) = if SPLINE {
-                    lane16_spline(k, sp, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
-                } else {
-                    lane16(k, fa, fb, ld(p[0]), ld(p[1]), ld(p[2]), ld(p[3]), ld(p[4]), ld(p[5]))
-                };
+                let (vr, vg, vb) = lanes.eval(k, p.map(ld));
                 if stream {
                     _mm512_stream_ps(pr.add(i), vr);
                     _mm512_stream_ps(pg.add(i), vg);
