@@ -58,6 +58,11 @@ fn main() {
             _ => common::fail_usage(&e.to_string()),
         },
     };
+    // A forced SIMD level this CPU lacks (or an unknown one) is refused before any work.
+    if let Err(e) = brdfkit::lanes::Level::from_env() {
+        eprintln!("error: {e}");
+        std::process::exit(common::EXIT_ERROR);
+    }
     let result = match cli.command {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Sample(a) => cmd::sample::run(a),

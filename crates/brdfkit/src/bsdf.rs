@@ -3,11 +3,13 @@
 //! `f` is the weighted sum of the components; `sample_f` picks one component in proportion to its
 //! weight, samples it, and (for non-delta lobes) returns the sum of every component's f and the
 //! mixture density sum_j p_j pdf_j, the one-sample form of multiple importance sampling with the
-//! balance heuristic. The local-frame methods take any non-zero vectors and normalise them;
-//! `in_frame` evaluates in world space through a shading frame.
+//! balance heuristic. Over lanes, each lane picks its own component: every component is sampled
+//! and the lanes select theirs. The local-frame methods take any non-zero vectors and normalise
+//! them; `in_frame` evaluates in world space through a shading frame.
 
-use crate::bxdf::{BsdfSample, BxDF, Bxdf, BxdfFlags, Reciprocity, TransportMode};
+use crate::bxdf::{BsdfSample, Bxdf, BxdfFlags, Model, Reciprocity, Sampled, TransportMode};
 use crate::geometry::{Frame, Vec2, Vec3, try_normalize};
+use crate::lanes::{C3, Mask, Real, V3};
 use crate::math::ONE_MINUS_EPSILON;
 use crate::spectrum::Rgb;
 
@@ -52,6 +54,11 @@ impl Bsdf {
         &self.components
     }
 
+    /// The probability with which `sample_f` picks each component.
+    pub fn selection_probabilities(&self) -> &[f64] {
+        &self.select
+    }
+
     pub fn flags(&self) -> BxdfFlags {
         self.flags
     }
@@ -74,29 +81,80 @@ impl Bsdf {
         out
     }
 
+    // ---- any number type: unit directions in the local frame ----
+
+    /// f(wo, wi) for unit local directions, over any number type.
+    #[inline(always)]
+    pub fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
+        let mut sum = C3::zero();
+        for c in &self.components {
+            sum += c.bxdf.eval(wo, wi, mode).tint(c.weight);
+        }
+        sum
+    }
+
+    /// The mixture density sum_j p_j pdf_j(wo, wi), over any number type.
+    #[inline(always)]
+    pub fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        if let [c] = self.components.as_slice() {
+            return c.bxdf.density(wo, wi);
+        }
+        let mut p = T::zero();
+        for (c, &s) in self.components.iter().zip(&self.select) {
+            if s > 0.0 {
+                p += c.bxdf.density(wo, wi) * T::c(s);
+            }
+        }
+        p
+    }
+
+    /// Sample wi for unit wo, over any number type; `uc` and `u` in [0, 1).
+    #[inline(always)]
+    pub fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        if let [c] = self.components.as_slice() {
+            let mut s = c.bxdf.sample(wo, uc, u, mode);
+            s.f = s.f.tint(c.weight);
+            return s.checked();
+        }
+        let mut out = Sampled::none();
+        let mut lo = 0.0;
+        for (i, (c, &p)) in self.components.iter().zip(&self.select).enumerate() {
+            if p <= 0.0 {
+                continue;
+            }
+            let hi = lo + p;
+            // The lanes that pick this component, and uc remapped to [0, 1) within it (the last
+            // positive component takes what rounding leaves past the end).
+            let last = self.select[i + 1..].iter().all(|&q| q <= 0.0);
+            let pick = uc.ge(T::c(lo)) & (uc.lt(T::c(hi)) | T::Mask::splat(last));
+            if pick.any() {
+                let ucr = ((uc - T::c(lo)) * T::c(1.0 / p)).clamp(T::zero(), T::c(ONE_MINUS_EPSILON));
+                let mut s = c.bxdf.sample(wo, ucr, u, mode);
+                s.f = s.f.tint(c.weight);
+                s.pdf *= T::c(p);
+                out = Sampled::select(pick, s, out);
+            }
+            lo = hi;
+        }
+        // Non-delta samples carry every component's f and the mixture density.
+        let smooth = out.valid & !out.specular;
+        if smooth.any() {
+            let wi = out.wi;
+            out.f = C3::select(smooth, self.eval(wo, wi, mode), out.f);
+            out.pdf = T::select(smooth, self.density(wo, wi), out.pdf);
+        }
+        out.checked()
+    }
+
+    // ---- f64, any directions ----
+
     /// f(wo, wi) in the local frame; inputs need not be normalised. Zero-length or non-finite
     /// directions give 0.
     pub fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
         let (Some(wo), Some(wi)) = (try_normalize(wo), try_normalize(wi)) else {
             return Rgb::ZERO;
         };
-        self.f_unit(wo, wi, mode)
-    }
-
-    #[inline]
-    fn f_unit(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
-        match self.components.as_slice() {
-            [c] => c.weight * c.bxdf.f(wo, wi, mode),
-            cs => cs.iter().map(|c| c.weight * c.bxdf.f(wo, wi, mode)).sum(),
-        }
-    }
-
-    #[inline]
-    fn pdf_unit(&self, wo: Vec3, wi: Vec3) -> f64 {
-        match self.components.as_slice() {
-            [c] => c.bxdf.pdf(wo, wi),
-            cs => cs.iter().zip(&self.select).map(|(c, p)| if *p > 0.0 { p * c.bxdf.pdf(wo, wi) } else { 0.0 }).sum(),
-        }
+        self.eval::<f64>(wo.into(), wi.into(), mode).into()
     }
 
     /// Solid-angle density of sampling wi given wo (local frame).
@@ -104,33 +162,15 @@ impl Bsdf {
         let (Some(wo), Some(wi)) = (try_normalize(wo), try_normalize(wi)) else {
             return 0.0;
         };
-        self.pdf_unit(wo, wi)
+        self.density::<f64>(wo.into(), wi.into())
     }
 
     /// Sample wi given wo (local frame). `uc` and `u` are canonical samples in [0, 1).
     pub fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
         let wo = try_normalize(wo)?;
-        let uc = if uc.is_finite() { uc.clamp(0.0, ONE_MINUS_EPSILON) } else { 0.0 };
-        let u = Vec2::new(
-            if u.x.is_finite() { u.x.clamp(0.0, ONE_MINUS_EPSILON) } else { 0.0 },
-            if u.y.is_finite() { u.y.clamp(0.0, ONE_MINUS_EPSILON) } else { 0.0 },
-        );
-        if let [c] = self.components.as_slice() {
-            let mut s = c.bxdf.sample_f(wo, uc, u, mode)?;
-            s.f *= c.weight;
-            return valid(s);
-        }
-        let (i, p_i, uc) = crate::sampling::sample_discrete(&self.select, uc)?;
-        let c = &self.components[i];
-        let mut s = c.bxdf.sample_f(wo, uc, u, mode)?;
-        if s.is_specular() {
-            s.f *= c.weight;
-            s.pdf *= p_i;
-            return valid(s);
-        }
-        s.f = self.f_unit(wo, s.wi, mode);
-        s.pdf = self.pdf_unit(wo, s.wi);
-        valid(s)
+        let canonical = |v: f64| if v.is_finite() { v.clamp(0.0, ONE_MINUS_EPSILON) } else { 0.0 };
+        let s = self.sample::<f64>(wo.into(), canonical(uc), [canonical(u.x), canonical(u.y)], mode);
+        s.lane(0, self.flags)
     }
 
     /// rho(wo): the BSDF's hemispherical-directional reflectance (all scattered directions).
@@ -149,16 +189,12 @@ impl Bsdf {
         WorldBsdf { bsdf: self, frame }
     }
 
-    /// Batch evaluation in the local frame: structure-of-arrays directions in, RGB out.
-    /// Directions are expected to be unit length. All slices must have the same length.
+    /// Batch evaluation in the local frame at the active SIMD level: structure-of-arrays
+    /// directions in, RGB out. Directions are expected to be unit length. All slices must have
+    /// the same length.
     pub fn f_batch(&self, wo: [&[f32]; 3], wi: [&[f32]; 3], mode: TransportMode, out: [&mut [f32]; 3]) {
         crate::batch::f_batch(self, wo, wi, mode, out)
     }
-}
-
-#[inline]
-fn valid(s: BsdfSample) -> Option<BsdfSample> {
-    if s.pdf > 0.0 && s.pdf.is_finite() && s.f.is_finite() && s.wi.is_finite() { Some(s) } else { None }
 }
 
 /// A BSDF placed in a shading frame: world-space directions in and out.

@@ -1,149 +1,210 @@
-//! The catalogue of models and presets: what `brdfkit list` prints, one example per model (used
-//! by the README and checked by the tests), and the built-in gallery that `brdfkit check` runs
-//! on by default.
+//! The catalogue of models: each model's parameters with their kinds and ranges (declared in the
+//! model's own file and used both to validate descriptions and to print them), one example per
+//! model (used by the README and checked by the tests), and the built-in gallery that
+//! `brdfkit check` runs on by default and that every command accepts by name.
+
+use crate::material::{Color, DescError, err};
+use crate::spectrum::Rgb;
+use std::path::Path;
 
 /// A model as the material description names it.
+#[derive(Debug)]
 pub struct ModelInfo {
     pub name: &'static str,
     pub summary: &'static str,
-    /// (field, meaning and allowed range)
-    pub params: &'static [(&'static str, &'static str)],
+    pub params: &'static [Param],
     pub example: &'static str,
 }
 
-const COLOR: &str = "RGB triple or number, each channel in [0, 1e6] (<= 1 to conserve energy)";
+/// One field of a model's description.
+#[derive(Clone, Copy, Debug)]
+pub struct Param {
+    pub name: &'static str,
+    pub kind: Kind,
+    /// What the field means.
+    pub doc: &'static str,
+}
 
-pub const MODELS: &[ModelInfo] = &[
-    ModelInfo {
-        name: "lambertian",
-        summary: "Lambert: f = R/pi",
-        params: &[("reflectance", COLOR)],
-        example: r#"{"type":"lambertian","reflectance":[0.8,0.6,0.4]}"#,
-    },
-    ModelInfo {
-        name: "oren-nayar",
-        summary: "Oren-Nayar 1994 rough diffuse (A, B approximation)",
-        params: &[("reflectance", COLOR), ("sigma", "facet slope deviation in degrees, [0, 90]")],
-        example: r#"{"type":"oren-nayar","reflectance":0.8,"sigma":20}"#,
-    },
-    ModelInfo {
-        name: "phong",
-        summary: "Phong 1975 as a BRDF: kd/pi + ks (r.v)^n, r the mirror of wi",
-        params: &[
-            ("diffuse", COLOR),
-            ("specular", COLOR),
-            ("exponent", "n in [0, 1e6]"),
-            ("normalized", "bool, default false: scale the lobe by (n+2)/(2 pi)"),
-            ("ambient", "ka, used only by local shading; default 0"),
-        ],
-        example: r#"{"type":"phong","diffuse":[0.5,0.2,0.1],"specular":0.3,"exponent":40,"normalized":true}"#,
-    },
-    ModelInfo {
-        name: "blinn-phong",
-        summary: "Blinn 1977 as a BRDF: kd/pi + ks (n.h)^n",
-        params: &[
-            ("diffuse", COLOR),
-            ("specular", COLOR),
-            ("exponent", "n in [0, 1e6]"),
-            ("normalized", "bool, default false: scale the lobe by (n+8)/(8 pi)"),
-            ("ambient", "ka, used only by local shading; default 0"),
-        ],
-        example: r#"{"type":"blinn-phong","diffuse":[0.1,0.2,0.5],"specular":0.3,"exponent":60,"normalized":true}"#,
-    },
-    ModelInfo {
-        name: "microfacet",
-        summary: "Torrance-Sparrow: R D G F / (4 cos_o cos_i) over any distribution",
-        params: &[
-            ("reflectance", "RGB scale, default 1"),
-            (
-                "distribution",
-                "blinn {exponent} | ashikhmin-shirley {exponent_x, exponent_y} | beckmann/ggx {alpha | alpha_x, alpha_y in [0.0001, 10]}",
-            ),
-            ("fresnel", "conductor {eta, k | material | reflectance} | dielectric {eta} | schlick {r0} | none"),
-            (
-                "masking",
-                "v-groove | smith | smith-correlated; default v-groove for blinn and ashikhmin-shirley, smith for beckmann and ggx",
-            ),
-        ],
-        example: r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#,
-    },
-    ModelInfo {
-        name: "specular-reflection",
-        summary: "perfect mirror, Fresnel-modulated (delta lobe)",
-        params: &[("reflectance", "RGB scale, default 1"), ("fresnel", "as for microfacet; default none")],
-        example: r#"{"type":"specular-reflection","fresnel":{"type":"conductor","material":"Ag"}}"#,
-    },
-    ModelInfo {
-        name: "specular-transmission",
-        summary: "perfect refraction by Snell's law, weighted by T (1 - F) (delta lobe)",
-        params: &[
-            ("transmittance", "RGB scale, default 1"),
-            ("eta", "inside/outside index in [0.001, 100] or a preset name"),
-        ],
-        example: r#"{"type":"specular-transmission","eta":"glass"}"#,
-    },
-    ModelInfo {
-        name: "dielectric",
-        summary: "smooth dielectric: specular reflection F and refraction 1 - F",
-        params: &[("eta", "inside/outside index in [0.001, 100] or a preset name")],
-        example: r#"{"type":"dielectric","eta":1.5}"#,
-    },
-    ModelInfo {
-        name: "rough-dielectric",
-        summary: "Walter et al. 2007 microfacet reflection and refraction",
-        params: &[
-            ("eta", "inside/outside index in [0.001, 100] or a preset name"),
-            ("distribution", "beckmann or ggx"),
-            ("masking", "smith (default) | smith-correlated"),
-        ],
-        example: r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.2}}"#,
-    },
-    ModelInfo {
-        name: "fresnel-blend",
-        summary: "Ashikhmin-Shirley 2000 coupled diffuse and glossy coat",
-        params: &[
-            ("diffuse", COLOR),
-            ("specular", "Schlick R0, each channel in [0, 1]"),
-            ("distribution", "any microfacet distribution"),
-        ],
-        example: r#"{"type":"fresnel-blend","diffuse":[0.6,0.1,0.1],"specular":0.05,"distribution":{"type":"ggx","alpha":0.15}}"#,
-    },
-    ModelInfo {
-        name: "lafortune",
-        summary: "Lafortune 1997: diffuse/pi + sum of (cx x x' + cy y y' + cz z z')^n lobes",
-        params: &[
-            ("diffuse", COLOR),
-            ("lobes", "list of {cx, cy, cz: RGB in [-1000, 1000], exponent: RGB in [0, 1e6]}"),
-        ],
-        example: r#"{"type":"lafortune","diffuse":0.2,"lobes":[{"cx":-1.0,"cy":-1.0,"cz":0.95,"exponent":20},{"cx":0.6,"cy":0.6,"cz":0.6,"exponent":5}]}"#,
-    },
-    ModelInfo {
-        name: "ward",
-        summary: "Ward 1992 anisotropic Gaussian",
-        params: &[
-            ("diffuse", COLOR),
-            ("specular", COLOR),
-            ("alpha_x, alpha_y", "slope deviations in [0.0001, 10] (or alpha)"),
-        ],
-        example: r#"{"type":"ward","diffuse":0.1,"specular":0.2,"alpha_x":0.05,"alpha_y":0.3}"#,
-    },
-    ModelInfo {
-        name: "measured",
-        summary: "measured data: a MERL .binary table (Matusik et al. 2003) or irregular samples (.brdf, .csv)",
-        params: &[
-            ("file", "data file, relative to the description's folder: .binary, .brdf or .csv"),
-            ("format", "merl | cornell | csv; default from the extension"),
-            ("interpolate", "bool, default false: interpolate between MERL bins instead of the nearest-bin lookup"),
-        ],
-        example: r#"{"type":"measured","file":"../shared/data/brdfs/cornell/acryl_blue.brdf"}"#,
-    },
-    ModelInfo {
-        name: "mix",
-        summary: "weighted sum of materials, sampled in proportion to the weights",
-        params: &[("components", "non-empty list of {weight: number or RGB >= 0, bsdf: material}")],
-        example: r#"{"type":"mix","components":[{"weight":0.7,"bsdf":{"type":"lambertian","reflectance":[0.1,0.3,0.6]}},{"weight":0.3,"bsdf":{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"dielectric","eta":1.5}}}]}"#,
-    },
-];
+/// The kind of a field, with its range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// A number in [min, max]; `what` names it in messages ("a roughness alpha").
+    Number { what: &'static str, min: f64, max: f64, default: Option<f64> },
+    /// An RGB triple (or one number for grey), each channel in [min, max].
+    Color { what: &'static str, min: f64, max: f64, default: Option<f64> },
+    /// true or false.
+    Bool { default: bool },
+    /// An index of refraction: a number in [0.001, 100] or a preset name.
+    Eta,
+    /// One of a fixed set of names.
+    Choice { options: &'static [&'static str], default: Option<&'static str> },
+    /// A sub-object chosen by its `type`, one of `types`.
+    Object { types: &'static [&'static str] },
+    /// A list of sub-objects.
+    List,
+    /// A file path, relative to the description's folder.
+    File,
+}
+
+impl Param {
+    /// A number field in [min, max].
+    pub const fn number(name: &'static str, what: &'static str, min: f64, max: f64, doc: &'static str) -> Param {
+        Param { name, kind: Kind::Number { what, min, max, default: None }, doc }
+    }
+    /// A colour field with each channel in [min, max].
+    pub const fn color(name: &'static str, what: &'static str, min: f64, max: f64, doc: &'static str) -> Param {
+        Param { name, kind: Kind::Color { what, min, max, default: None }, doc }
+    }
+    /// The same field with a default.
+    pub const fn default(self, v: f64) -> Param {
+        let kind = match self.kind {
+            Kind::Number { what, min, max, .. } => Kind::Number { what, min, max, default: Some(v) },
+            Kind::Color { what, min, max, .. } => Kind::Color { what, min, max, default: Some(v) },
+            k => k,
+        };
+        Param { kind, ..self }
+    }
+    /// The same field under another name (`alpha_x` from `alpha`).
+    pub const fn named(self, name: &'static str) -> Param {
+        Param { name, ..self }
+    }
+
+    /// The value `v` of this number field at `path`, or the error naming its range.
+    pub fn check(&self, path: &str, v: f64) -> Result<f64, DescError> {
+        let Kind::Number { what, min, max, .. } = self.kind else {
+            return Err(err(path, format!("field `{}` is not a number field", self.name)));
+        };
+        if !v.is_finite() || v < min || v > max {
+            return Err(err(
+                path,
+                format!("must be {what} in [{}, {}], got {}", fmt_bound(min), fmt_bound(max), crate::text::number(v)),
+            ));
+        }
+        Ok(v)
+    }
+
+    /// The colour `c` of this colour field at `path`, or the error naming its range.
+    pub fn check_color(&self, path: &str, c: &Color) -> Result<Rgb, DescError> {
+        let Kind::Color { what, min, max, .. } = self.kind else {
+            return Err(err(path, format!("field `{}` is not a colour field", self.name)));
+        };
+        check_channels(path, c.0, what, min, max)
+    }
+
+    /// The field's range and meaning, as `brdfkit list` prints it.
+    pub fn describe(&self) -> String {
+        let range = match self.kind {
+            Kind::Number { min, max, default, .. } => {
+                let d = default.map(|d| format!(", default {}", fmt_bound(d))).unwrap_or_default();
+                format!("number in [{}, {}]{d}", fmt_bound(min), fmt_bound(max))
+            }
+            Kind::Color { min, max, default, .. } => {
+                let d = default.map(|d| format!(", default {}", fmt_bound(d))).unwrap_or_default();
+                format!("RGB triple or number, each channel in [{}, {}]{d}", fmt_bound(min), fmt_bound(max))
+            }
+            Kind::Bool { default } => format!("bool, default {default}"),
+            Kind::Eta => "index of refraction in [0.001, 100] or a preset name".to_string(),
+            Kind::Choice { options, default } => {
+                let d = default.map(|d| format!(", default {d}")).unwrap_or_default();
+                format!("{}{d}", options.join(" | "))
+            }
+            Kind::Object { types } => format!("object with `type` {}", types.join(" | ")),
+            Kind::List => "list".to_string(),
+            Kind::File => "file path".to_string(),
+        };
+        if self.doc.is_empty() { range } else { format!("{range}: {}", self.doc) }
+    }
+}
+
+/// Check every channel of `c` against [min, max].
+pub(crate) fn check_channels(path: &str, c: Rgb, what: &str, min: f64, max: f64) -> Result<Rgb, DescError> {
+    for (i, v) in c.0.iter().enumerate() {
+        if !v.is_finite() || *v < min || *v > max {
+            let channel = ["r", "g", "b"][i];
+            return Err(err(
+                path,
+                format!(
+                    "must be {what} (each channel in [{}, {}]), got {} in channel {channel}",
+                    fmt_bound(min),
+                    fmt_bound(max),
+                    crate::text::number(*v)
+                ),
+            ));
+        }
+    }
+    Ok(c)
+}
+
+/// A range bound as messages and `brdfkit list` print it: 1e6 rather than 1000000.
+fn fmt_bound(v: f64) -> String {
+    if v.abs() >= 1e5 && v.is_finite() {
+        let e = v.abs().log10().round() as i32;
+        if (10f64.powi(e) - v.abs()).abs() < 1e-9 * v.abs() {
+            return format!("{}1e{e}", if v < 0.0 { "-" } else { "" });
+        }
+    }
+    crate::text::number(v)
+}
+
+/// A model's description type: its catalogue entry and how it builds the model, validating
+/// every field.
+pub trait Description {
+    type Model;
+    const INFO: ModelInfo;
+    /// The model, or the error of the first invalid field (named by its path under `path`).
+    /// Relative file paths are resolved against `base`.
+    fn build(&self, path: &str, base: Option<&Path>) -> Result<Self::Model, DescError>;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fields several models share
+
+/// A reflectance-like colour: non-negative (<= 1 to conserve energy).
+pub const fn nonneg_color(name: &'static str, doc: &'static str) -> Param {
+    Param::color(name, "a non-negative colour", 0.0, 1e6, doc)
+}
+
+/// A reflectance in [0, 1] per channel.
+pub const fn reflectance01(name: &'static str, doc: &'static str) -> Param {
+    Param::color(name, "a reflectance", 0.0, 1.0, doc)
+}
+
+/// Largest exponent accepted for Phong-like lobes.
+pub const MAX_EXPONENT: f64 = 1e6;
+/// Smallest and largest microfacet and Ward roughness alpha.
+pub const MIN_ALPHA: f64 = 1e-4;
+pub const MAX_ALPHA: f64 = 10.0;
+
+/// An exponent of a cos^n lobe.
+pub const fn exponent(name: &'static str, doc: &'static str) -> Param {
+    Param::number(name, "an exponent", 0.0, MAX_EXPONENT, doc)
+}
+
+/// A roughness alpha.
+pub const fn alpha(name: &'static str, doc: &'static str) -> Param {
+    Param::number(name, "a roughness alpha", MIN_ALPHA, MAX_ALPHA, doc)
+}
+
+/// An index of refraction field.
+pub const fn eta(name: &'static str, doc: &'static str) -> Param {
+    Param { name, kind: Kind::Eta, doc }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The catalogue
+
+macro_rules! model_infos {
+    ($($variant:ident($model:ty, $desc:ty) = $name:literal),* $(,)?) => {
+        /// Every model of the material description, in the order of `brdfkit list`.
+        pub const MODELS: &[&ModelInfo] = &[$(&<$desc as Description>::INFO,)* &crate::material::MIX_INFO];
+    };
+}
+crate::bxdf::for_each_model!(model_infos);
+
+/// The model named `name` in a description's `type` field.
+pub fn model(name: &str) -> Option<&'static ModelInfo> {
+    MODELS.iter().copied().find(|m| m.name == name)
+}
 
 /// The built-in gallery: every model, with the variants that exercise each distribution and
 /// masking term. (name, JSON)
@@ -201,3 +262,8 @@ pub const GALLERY: &[(&str, &str)] = &[
         r#"{"type":"mix","components":[{"weight":0.9,"bsdf":{"type":"lambertian","reflectance":0.5}},{"weight":0.1,"bsdf":{"type":"specular-reflection","fresnel":{"type":"schlick","r0":0.04}}}]}"#,
     ),
 ];
+
+/// The gallery material named `name`, as JSON.
+pub fn gallery_material(name: &str) -> Option<&'static str> {
+    GALLERY.iter().find(|(n, _)| *n == name).map(|(_, j)| *j)
+}

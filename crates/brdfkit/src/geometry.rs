@@ -4,7 +4,7 @@
 //! tangent (the direction of `alpha_x` / `exponent_x` for anisotropic models). `wo` points towards
 //! the viewer, `wi` towards the light; both point away from the surface.
 
-use crate::math::{PI, safe_sqrt, sqr};
+use crate::math::PI;
 pub use glam::{DVec2 as Vec2, DVec3 as Vec3};
 
 #[inline]
@@ -86,7 +86,7 @@ pub fn same_hemisphere(a: Vec3, b: Vec3) -> bool {
 /// Mirror of `w` about the normal `n`: the reflected direction, pointing away from the surface.
 #[inline]
 pub fn reflect(w: Vec3, n: Vec3) -> Vec3 {
-    -w + 2.0 * w.dot(n) * n
+    crate::lanes::V3::from(w).reflect(n.into()).into()
 }
 
 /// Mirror of `w` about the local normal z.
@@ -100,14 +100,8 @@ pub fn reflect_z(w: Vec3) -> Vec3 {
 /// direction (pointing away on the other side) or `None` at total internal reflection.
 #[inline]
 pub fn refract(wi: Vec3, n: Vec3, eta: f64) -> Option<Vec3> {
-    let cos_i = wi.dot(n);
-    let sin2_i = (1.0 - sqr(cos_i)).max(0.0);
-    let sin2_t = sin2_i / sqr(eta);
-    if sin2_t >= 1.0 {
-        return None;
-    }
-    let cos_t = safe_sqrt(1.0 - sin2_t);
-    Some(-wi / eta + (cos_i / eta - cos_t) * n)
+    let (t, ok) = crate::lanes::V3::from(wi).refract(n.into(), eta);
+    ok.then(|| t.into())
 }
 
 /// `v` flipped, if needed, to lie in the same hemisphere as `reference`.
@@ -148,12 +142,8 @@ impl Frame {
     /// "Building an orthonormal basis, revisited").
     pub fn from_normal(n: Vec3) -> Frame {
         let n = try_normalize(n).unwrap_or(Vec3::Z);
-        let sign = 1.0f64.copysign(n.z);
-        let a = -1.0 / (sign + n.z);
-        let b = n.x * n.y * a;
-        let s = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-        let t = Vec3::new(b, sign + n.y * n.y * a, -n.y);
-        Frame { s, t, n }
+        let (s, t) = crate::lanes::V3::from(n).basis();
+        Frame { s: s.into(), t: t.into(), n }
     }
 
     /// A frame from a normal and a tangent: the tangent is made orthogonal to the normal

@@ -3,7 +3,9 @@
 
 pub mod fresnel;
 pub mod geometry;
+pub mod lanes;
 pub mod math;
+pub mod text;
 pub mod spectrum;
 
 pub use geometry::{Frame, Vec2, Vec3};

@@ -1,4 +1,5 @@
-//! Microfacet normal distributions: D(wh), Smith masking, and importance sampling of wh.
+//! Microfacet normal distributions: D(wh), Smith masking, and importance sampling of wh, over
+//! any number type; and their description (`{"type":"ggx","alpha":0.2}`).
 //!
 //! Every distribution is normalised so that the projected microfacet area covers the
 //! macrosurface, ∫ D(wh) cos(theta_h) dwh = 1 (exactly for Blinn, Beckmann and GGX;
@@ -8,8 +9,12 @@
 //! distribution of normals visible from wo (Heitz & d'Eon 2014; Heitz 2018), so the sampled
 //! density is D_wo(wh) = G1(wo) max(0, wo.wh) D(wh) / cos(theta_o).
 
+use crate::catalog::{Kind, Param, alpha, exponent};
 use crate::geometry::{Vec2, Vec3};
-use crate::math::{INV_2PI, PI, erfc, erfinv, safe_sqrt, sqr};
+use crate::lanes::{Mask, Real, V3};
+use crate::material::{DescError, err, join, tagged_enum_deserialize};
+use crate::math::{INV_2PI, PI};
+use serde::{Deserialize, Serialize};
 
 /// A microfacet normal distribution in the local frame (z = normal, x = tangent).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,153 +38,156 @@ impl MicrofacetDistribution {
     }
 
     /// The microfacet normal density D(wh) per unit solid angle; 0 below the horizon.
-    #[inline]
-    pub fn d(&self, wh: Vec3) -> f64 {
+    #[inline(always)]
+    pub fn d<T: Real>(&self, wh: V3<T>) -> T {
         let z = wh.z;
-        if z <= 0.0 {
-            return 0.0;
-        }
         let v = match *self {
-            Blinn { exponent } => (exponent + 2.0) * INV_2PI * z.powf(exponent),
+            Blinn { exponent } => z.max(T::zero()).powf(T::c(exponent)) * T::c((exponent + 2.0) * INV_2PI),
             AshikhminShirley { exponent_x, exponent_y } => {
                 let e = anisotropic_exponent(wh, exponent_x, exponent_y);
-                ((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI * z.powf(e)
+                z.max(T::zero()).powf(e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
             }
             Beckmann { alpha_x, alpha_y } => {
                 let z2 = z * z;
-                let e = (sqr(wh.x / alpha_x) + sqr(wh.y / alpha_y)) / z2;
-                (-e).exp() / (PI * alpha_x * alpha_y * z2 * z2)
+                let e = ((wh.x * T::c(1.0 / alpha_x)).sqr() + (wh.y * T::c(1.0 / alpha_y)).sqr()) / z2;
+                (-e).exp() / (z2 * z2) * T::c(1.0 / (PI * alpha_x * alpha_y))
             }
             Ggx { alpha_x, alpha_y } => {
-                let t = sqr(wh.x / alpha_x) + sqr(wh.y / alpha_y) + z * z;
-                1.0 / (PI * alpha_x * alpha_y * t * t)
+                let t = (wh.x * T::c(1.0 / alpha_x)).sqr() + (wh.y * T::c(1.0 / alpha_y)).sqr() + z * z;
+                (t * t).recip() * T::c(1.0 / (PI * alpha_x * alpha_y))
             }
         };
-        if v.is_finite() { v } else { 0.0 }
+        v.keep(z.gt(T::zero())).finite_or_zero()
     }
 
     /// Smith's Lambda(w) (Smith 1967; Heitz 2014, "Understanding the masking-shadowing
     /// function"): the ratio of hidden to visible projected area. Symmetric in w.z.
     /// Zero for Blinn and Ashikhmin-Shirley, which have no Smith form (they use the V-groove term).
-    #[inline]
-    pub fn lambda(&self, w: Vec3) -> f64 {
+    #[inline(always)]
+    pub fn lambda<T: Real>(&self, w: V3<T>) -> T {
         match *self {
-            Blinn { .. } | AshikhminShirley { .. } => 0.0,
+            Blinn { .. } | AshikhminShirley { .. } => T::zero(),
             Beckmann { alpha_x, alpha_y } => {
-                let s = (sqr(alpha_x * w.x) + sqr(alpha_y * w.y)).sqrt();
-                if s == 0.0 {
-                    return 0.0;
-                }
-                let a = w.z.abs() / s; // 1 / (alpha tan(theta))
-                if a == 0.0 {
-                    return f64::INFINITY;
-                }
+                let s = ((w.x * T::c(alpha_x)).sqr() + (w.y * T::c(alpha_y)).sqr()).sqrt();
+                // a = 1 / (alpha tan(theta))
+                let a = w.z.abs() / s;
                 // (erf(a) - 1)/2 + exp(-a^2)/(2 a sqrt(pi)), written with erfc for large a.
-                let l = 0.5 * ((-a * a).exp() / (a * PI.sqrt()) - erfc(a));
-                l.max(0.0)
+                let l = ((-a * a).exp() / (a * T::c(PI.sqrt())) - a.erfc()) * T::c(0.5);
+                let l = T::select(a.eq(T::zero()), T::c(f64::INFINITY), l.max(T::zero()));
+                l.keep(s.gt(T::zero()))
             }
             Ggx { alpha_x, alpha_y } => {
-                let z2 = w.z * w.z;
-                let t = sqr(alpha_x * w.x) + sqr(alpha_y * w.y);
-                if t == 0.0 {
-                    return 0.0;
-                }
-                if z2 == 0.0 {
-                    return f64::INFINITY;
-                }
-                0.5 * ((1.0 + t / z2).sqrt() - 1.0)
+                let t = (w.x * T::c(alpha_x)).sqr() + (w.y * T::c(alpha_y)).sqr();
+                let q = t / (w.z * w.z);
+                // (sqrt(1 + q) - 1)/2 = q / (2 (sqrt(1 + q) + 1)), without the cancellation.
+                let l = q / ((T::one() + q).sqrt() + T::one()) * T::c(0.5);
+                let l = T::select(w.z.eq(T::zero()), T::c(f64::INFINITY), l);
+                l.keep(t.gt(T::zero()))
             }
         }
     }
 
     /// Smith's monostatic masking G1(w) = 1 / (1 + Lambda(w)), without the facet-side test.
-    #[inline]
-    pub fn g1(&self, w: Vec3) -> f64 {
-        1.0 / (1.0 + self.lambda(w))
+    #[inline(always)]
+    pub fn g1<T: Real>(&self, w: V3<T>) -> T {
+        (T::one() + self.lambda(w)).recip()
     }
 
     /// Sample a microfacet normal for outgoing direction `wo` (either hemisphere; the result is in
     /// the upper hemisphere).
-    pub fn sample_wh(&self, wo: Vec3, u: Vec2) -> Vec3 {
+    #[inline(always)]
+    pub fn sample_wh<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> V3<T> {
         match *self {
-            Blinn { exponent } => crate::sampling::sample_cosine_power(u, exponent),
+            Blinn { exponent } => crate::sampling::cosine_power(u, exponent),
             AshikhminShirley { exponent_x, exponent_y } => sample_ashikhmin_shirley(u, exponent_x, exponent_y),
-            Beckmann { alpha_x, alpha_y } => {
-                let w = if wo.z < 0.0 { -wo } else { wo };
-                sample_beckmann_visible(w, alpha_x, alpha_y, u)
-            }
-            Ggx { alpha_x, alpha_y } => {
-                let w = if wo.z < 0.0 { -wo } else { wo };
-                sample_ggx_visible(w, alpha_x, alpha_y, u)
-            }
+            Beckmann { alpha_x, alpha_y } => sample_beckmann_visible(upper(wo), alpha_x, alpha_y, u),
+            Ggx { alpha_x, alpha_y } => sample_ggx_visible(upper(wo), alpha_x, alpha_y, u),
         }
     }
 
     /// Density of `sample_wh(wo, .)` at `wh`, per unit solid angle of wh.
-    pub fn pdf_wh(&self, wo: Vec3, wh: Vec3) -> f64 {
-        if wh.z <= 0.0 {
-            return 0.0;
-        }
-        match *self {
-            Blinn { exponent } => (exponent + 1.0) * INV_2PI * wh.z.powf(exponent),
+    #[inline(always)]
+    pub fn pdf_wh<T: Real>(&self, wo: V3<T>, wh: V3<T>) -> T {
+        let v = match *self {
+            Blinn { exponent } => wh.z.max(T::zero()).powf(T::c(exponent)) * T::c((exponent + 1.0) * INV_2PI),
             AshikhminShirley { exponent_x, exponent_y } => {
                 let e = anisotropic_exponent(wh, exponent_x, exponent_y);
-                ((exponent_x + 1.0) * (exponent_y + 1.0)).sqrt() * INV_2PI * wh.z.powf(e)
+                wh.z.max(T::zero()).powf(e) * T::c(((exponent_x + 1.0) * (exponent_y + 1.0)).sqrt() * INV_2PI)
             }
             Beckmann { .. } | Ggx { .. } => {
-                let w = if wo.z < 0.0 { -wo } else { wo };
-                if w.z == 0.0 {
-                    return 0.0;
-                }
-                let v = self.g1(w) * w.dot(wh).max(0.0) * self.d(wh) / w.z;
-                if v.is_finite() { v } else { 0.0 }
+                let w = upper(wo);
+                (self.g1(w) * w.dot(wh).max(T::zero()) * self.d(wh) / w.z).keep(w.z.gt(T::zero()))
             }
-        }
+        };
+        v.keep(wh.z.gt(T::zero())).finite_or_zero()
+    }
+
+    /// `d` of an f64 direction.
+    pub fn d_f64(&self, wh: Vec3) -> f64 {
+        self.d::<f64>(wh.into())
     }
 }
 
+/// `w` mirrored into the upper hemisphere.
+#[inline(always)]
+fn upper<T: Real>(w: V3<T>) -> V3<T> {
+    V3::select(w.z.lt(T::zero()), -w, w)
+}
+
 /// The Ashikhmin-Shirley exponent ex cos^2 phi + ey sin^2 phi of a unit direction.
-#[inline]
-fn anisotropic_exponent(w: Vec3, ex: f64, ey: f64) -> f64 {
-    let s2 = w.x * w.x + w.y * w.y;
-    if s2 == 0.0 { ex } else { (ex * w.x * w.x + ey * w.y * w.y) / s2 }
+#[inline(always)]
+fn anisotropic_exponent<T: Real>(w: V3<T>, ex: f64, ey: f64) -> T {
+    if ex == ey {
+        return T::c(ex);
+    }
+    let (x2, y2) = (w.x * w.x, w.y * w.y);
+    let s2 = x2 + y2;
+    T::select(s2.eq(T::zero()), T::c(ex), (T::c(ex) * x2 + T::c(ey) * y2) / s2)
 }
 
 /// Ashikhmin & Shirley 2000, eq. 9: phi = atan(sqrt((ex+1)/(ey+1)) tan(pi u1 / 2)) in the first
 /// quadrant, mirrored into the other three; cos theta = u2^(1/(ex cos^2 phi + ey sin^2 phi + 1)).
-fn sample_ashikhmin_shirley(u: Vec2, ex: f64, ey: f64) -> Vec3 {
-    let q = (4.0 * u.x).floor().min(3.0);
-    let uq = (4.0 * u.x - q).clamp(0.0, 1.0);
-    let phi0 = if ex == ey { 0.5 * PI * uq } else { (((ex + 1.0) / (ey + 1.0)).sqrt() * (0.5 * PI * uq).tan()).atan() };
-    let phi = match q as u32 {
-        0 => phi0,
-        1 => PI - phi0,
-        2 => PI + phi0,
-        _ => 2.0 * PI - phi0,
+#[inline(always)]
+fn sample_ashikhmin_shirley<T: Real>(u: [T; 2], ex: f64, ey: f64) -> V3<T> {
+    let q = (u[0] * T::c(4.0)).floor().min(T::c(3.0));
+    let uq = (u[0] * T::c(4.0) - q).clamp(T::zero(), T::one());
+    let a = uq * T::c(0.5 * PI);
+    let phi0 = if ex == ey {
+        a
+    } else {
+        // |tan| keeps the quadrant where the rounded angle lands just past pi/2.
+        (T::c(((ex + 1.0) / (ey + 1.0)).sqrt()) * a.tan().abs()).atan()
     };
+    let phi = T::select(
+        q.lt(T::one()),
+        phi0,
+        T::select(q.lt(T::c(2.0)), T::c(PI) - phi0, T::select(q.lt(T::c(3.0)), T::c(PI) + phi0, T::c(2.0 * PI) - phi0)),
+    );
     let (sp, cp) = phi.sin_cos();
-    let e = ex * cp * cp + ey * sp * sp;
-    let cos_t = u.y.powf(1.0 / (e + 1.0));
-    let sin_t = safe_sqrt(1.0 - cos_t * cos_t);
-    Vec3::new(sin_t * cp, sin_t * sp, cos_t)
+    let e = T::c(ex) * cp * cp + T::c(ey) * sp * sp;
+    let cos_t = u[1].powf((e + T::one()).recip());
+    let sin_t = (T::one() - cos_t * cos_t).safe_sqrt();
+    V3::new(sin_t * cp, sin_t * sp, cos_t)
 }
 
 /// Visible-normal sampling of GGX (Heitz 2018, "Sampling the GGX distribution of visible
 /// normals"): stretch wo to the unit-roughness configuration, sample the projected hemisphere
 /// seen from it, and unstretch the normal.
-fn sample_ggx_visible(wo: Vec3, ax: f64, ay: f64, u: Vec2) -> Vec3 {
-    let vh = Vec3::new(ax * wo.x, ay * wo.y, wo.z).normalize_or(Vec3::Z);
+#[inline(always)]
+fn sample_ggx_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> {
+    let vh = V3::new(wo.x * T::c(ax), wo.y * T::c(ay), wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
     let len2 = vh.x * vh.x + vh.y * vh.y;
-    let t1 = if len2 > 0.0 { Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt() } else { Vec3::X };
+    let inv = len2.sqrt().recip();
+    let t1 = V3::select(len2.gt(T::zero()), V3::new(-vh.y * inv, vh.x * inv, T::zero()), V3::c(1.0, 0.0, 0.0));
     let t2 = vh.cross(t1);
-    let r = u.x.sqrt();
-    let phi = 2.0 * PI * u.y;
-    let p1 = r * phi.cos();
-    let mut p2 = r * phi.sin();
-    let s = 0.5 * (1.0 + vh.z);
-    p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
-    let nh = p1 * t1 + p2 * t2 + safe_sqrt(1.0 - p1 * p1 - p2 * p2) * vh;
-    Vec3::new(ax * nh.x, ay * nh.y, nh.z.max(1e-9)).normalize()
+    let r = u[0].sqrt();
+    let (sp, cp) = (u[1] * T::c(2.0 * PI)).sin_cos();
+    let p1 = r * cp;
+    let s = T::c(0.5) * (T::one() + vh.z);
+    let p2 = (T::one() - s) * (T::one() - p1 * p1).safe_sqrt() + s * (r * sp);
+    let nz = (T::one() - p1 * p1 - p2 * p2).safe_sqrt();
+    let nh = t1 * p1 + t2 * p2 + vh * nz;
+    V3::new(nh.x * T::c(ax), nh.y * T::c(ay), nh.z.max(T::c(1e-9))).normalize()
 }
 
 /// Visible-normal sampling of Beckmann (Heitz & d'Eon 2014, "Importance sampling
@@ -190,67 +198,189 @@ fn sample_ggx_visible(wo: Vec3, ax: f64, ay: f64, u: Vec2) -> Vec3 {
 ///   F(x) = cot(theta) sqrt(pi)/2 erfc(-x) + exp(-x^2)/2
 /// with safeguarded Newton iterations. The slopes are then rotated to wo's azimuth and
 /// unstretched.
-fn sample_beckmann_visible(wo: Vec3, ax: f64, ay: f64, u: Vec2) -> Vec3 {
-    let v = Vec3::new(ax * wo.x, ay * wo.y, wo.z).normalize_or(Vec3::Z);
-    let sin_t = safe_sqrt(1.0 - v.z * v.z);
-    let (mut sx, mut sy);
-    if sin_t < 1e-7 {
-        // Normal incidence: the visible slopes are the slopes, a 2D Gaussian.
-        let r = safe_sqrt(-(1.0 - u.x).ln());
-        let phi = 2.0 * PI * u.y;
-        sx = r * phi.cos();
-        sy = r * phi.sin();
-    } else {
-        let cot = v.z / sin_t;
-        let x = sample_beckmann_slope_x(cot, u.x);
-        let y = erfinv((2.0 * u.y - 1.0).clamp(-1.0 + 1e-16, 1.0 - 1e-16));
-        let (cp, sp) = (v.x / sin_t, v.y / sin_t);
-        sx = cp * x - sp * y;
-        sy = sp * x + cp * y;
-    }
-    sx *= ax;
-    sy *= ay;
-    let m = Vec3::new(-sx, -sy, 1.0);
-    let m = m.normalize_or(Vec3::Z);
-    if m.is_finite() { m } else { Vec3::Z }
+#[inline(always)]
+fn sample_beckmann_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> {
+    let v = V3::new(wo.x * T::c(ax), wo.y * T::c(ay), wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
+    let sin_t = (T::one() - v.z * v.z).safe_sqrt();
+    let normal = sin_t.lt(T::c(1e-7));
+    // Normal incidence: the visible slopes are the slopes, a 2D Gaussian.
+    let r = (-(T::one() - u[0]).ln()).safe_sqrt();
+    let (sp0, cp0) = (u[1] * T::c(2.0 * PI)).sin_cos();
+    // Elsewhere: x from the CDF, y Gaussian, rotated to wo's azimuth.
+    let inv_sin = sin_t.recip();
+    let cot = v.z * inv_sin;
+    let x = sample_beckmann_slope_x(cot, u[0]);
+    let lim = T::one() - T::c(T::EPSILON);
+    let y = (u[1].mul_add(T::c(2.0), -T::one())).clamp(-lim, lim).erfinv();
+    let (cp, sp) = (v.x * inv_sin, v.y * inv_sin);
+    let sx = T::select(normal, r * cp0, cp * x - sp * y) * T::c(ax);
+    let sy = T::select(normal, r * sp0, sp * x + cp * y) * T::c(ay);
+    let m = V3::new(-sx, -sy, T::one()).normalize_or(V3::c(0.0, 0.0, 1.0));
+    V3::select(m.is_finite(), m, V3::c(0.0, 0.0, 1.0))
 }
 
-/// Inverse of the slope CDF described at `sample_beckmann_visible`.
-fn sample_beckmann_slope_x(cot: f64, u: f64) -> f64 {
-    let sqrt_pi_2 = 0.5 * PI.sqrt();
-    let cdf = |x: f64| cot * sqrt_pi_2 * erfc(-x) + 0.5 * (-x * x).exp();
-    let hi0 = cot.min(7.0);
-    let target = u * cdf(cot);
-    let (mut lo, mut hi) = (-7.0f64, hi0);
-    if target <= cdf(lo) {
-        return lo;
+/// Inverse of the slope CDF described at `sample_beckmann_visible`, by Newton steps kept inside
+/// a shrinking bracket, to the precision of `T`.
+#[inline(always)]
+fn sample_beckmann_slope_x<T: Real>(cot: T, u: T) -> T {
+    let k = cot * T::c(0.5 * PI.sqrt());
+    #[inline(always)]
+    fn cdf<T: Real>(k: T, x: T) -> T {
+        k.mul_add((-x).erfc(), T::c(0.5) * (-x * x).exp())
     }
-    let mut x = erfinv((2.0 * u - 1.0).clamp(-0.999_999, 0.999_999)).clamp(lo, hi);
-    for _ in 0..64 {
-        let g = cdf(x) - target;
-        if g > 0.0 {
-            hi = x
-        } else {
-            lo = x
+    let target = u * cdf(k, cot);
+    let mut lo = T::c(-7.0);
+    let mut hi = cot.min(T::c(7.0));
+    let below = target.le(cdf(k, lo));
+    let lim = T::c(0.999_999);
+    let mut x = (u.mul_add(T::c(2.0), -T::one())).clamp(-lim, lim).erfinv().clamp(lo, hi);
+    // f64 converges to 1e-13; f32 lanes to a few ulp.
+    let tol = (T::EPSILON * 450.0).max(1e-13);
+    let max_iter = if T::EPSILON < 1e-10 { 64 } else { 24 };
+    let mut done = below;
+    for _ in 0..max_iter {
+        if done.all() {
+            break;
         }
+        let g = cdf(k, x) - target;
+        let over = g.gt(T::zero());
+        hi = T::select(over, x, hi);
+        lo = T::select(over, lo, x);
         let dg = (cot - x) * (-x * x).exp();
-        let mut next = if dg > 0.0 { x - g / dg } else { f64::NAN };
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if (next - x).abs() < 1e-13 * (1.0 + x.abs()) || hi - lo < 1e-14 {
-            return next;
-        }
-        x = next;
+        let newton = x - g / dg;
+        let inside = dg.gt(T::zero()) & newton.gt(lo) & newton.lt(hi);
+        let next = T::select(inside, newton, T::c(0.5) * (lo + hi));
+        let conv = (next - x).abs().lt(T::c(tol) * (T::one() + x.abs())) | (hi - lo).lt(T::c(tol * 0.1));
+        x = T::select(done, x, next);
+        done = done | conv;
     }
-    x
+    T::select(below, T::c(-7.0), x)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Description
+
+/// A microfacet distribution.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum DistributionDesc {
+    Blinn(BlinnDesc),
+    AshikhminShirley(AshikhminShirleyDesc),
+    Beckmann(AlphaDesc),
+    Ggx(AlphaDesc),
+}
+
+tagged_enum_deserialize!(DistributionDesc, "a distribution", {
+    "blinn" => Blinn(BlinnDesc),
+    "ashikhmin-shirley" => AshikhminShirley(AshikhminShirleyDesc),
+    "beckmann" => Beckmann(AlphaDesc),
+    "ggx" => Ggx(AlphaDesc),
+});
+
+/// `{"type":"blinn","exponent":e}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlinnDesc {
+    pub exponent: f64,
+}
+
+/// `{"type":"ashikhmin-shirley","exponent_x":ex,"exponent_y":ey}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AshikhminShirleyDesc {
+    pub exponent_x: f64,
+    pub exponent_y: f64,
+}
+
+/// Roughness: `alpha` (isotropic) or `alpha_x` and `alpha_y`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlphaDesc {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_x: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_y: Option<f64>,
+}
+
+impl AlphaDesc {
+    pub fn isotropic(a: f64) -> AlphaDesc {
+        AlphaDesc { alpha: Some(a), ..Default::default() }
+    }
+    pub fn anisotropic(ax: f64, ay: f64) -> AlphaDesc {
+        AlphaDesc { alpha: None, alpha_x: Some(ax), alpha_y: Some(ay) }
+    }
+}
+
+/// The fields of the distributions.
+pub const EXPONENT: Param = exponent("exponent", "Blinn's cos^e exponent");
+pub const EXPONENT_X: Param = exponent("exponent_x", "Ashikhmin-Shirley exponent along the tangent");
+pub const EXPONENT_Y: Param = exponent("exponent_y", "Ashikhmin-Shirley exponent along the bitangent");
+pub const ALPHA: Param = alpha("alpha", "isotropic roughness (or alpha_x and alpha_y)");
+pub const ALPHA_X: Param = alpha("alpha_x", "roughness along the tangent");
+pub const ALPHA_Y: Param = alpha("alpha_y", "roughness along the bitangent");
+
+/// The `distribution` field of the microfacet models.
+pub const DISTRIBUTION: Param = Param {
+    name: "distribution",
+    kind: Kind::Object { types: &["blinn", "ashikhmin-shirley", "beckmann", "ggx"] },
+    doc: "blinn {exponent} | ashikhmin-shirley {exponent_x, exponent_y} | beckmann/ggx {alpha | alpha_x, alpha_y in [0.0001, 10]}",
+};
+
+/// Resolve `alpha` or (`alpha_x`, `alpha_y`) into an anisotropic pair.
+pub fn alpha_pair(path: &str, a: Option<f64>, ax: Option<f64>, ay: Option<f64>) -> Result<(f64, f64), DescError> {
+    match (a, ax, ay) {
+        (Some(a), None, None) => {
+            let a = ALPHA.check(&join(path, "alpha"), a)?;
+            Ok((a, a))
+        }
+        (None, Some(x), Some(y)) => Ok((ALPHA_X.check(&join(path, "alpha_x"), x)?, ALPHA_Y.check(&join(path, "alpha_y"), y)?)),
+        (Some(_), _, _) => Err(err(path, "give either `alpha` or both `alpha_x` and `alpha_y`, not both forms")),
+        (None, Some(_), None) => {
+            Err(err(path, "missing field `alpha_y` (anisotropic roughness needs both `alpha_x` and `alpha_y`)"))
+        }
+        (None, None, Some(_)) => {
+            Err(err(path, "missing field `alpha_x` (anisotropic roughness needs both `alpha_x` and `alpha_y`)"))
+        }
+        (None, None, None) => Err(err(path, "missing field `alpha` (or `alpha_x` and `alpha_y`)")),
+    }
+}
+
+impl DistributionDesc {
+    pub fn build(&self, path: &str) -> Result<MicrofacetDistribution, DescError> {
+        Ok(match *self {
+            DistributionDesc::Blinn(BlinnDesc { exponent: e }) => {
+                MicrofacetDistribution::Blinn { exponent: EXPONENT.check(&join(path, "exponent"), e)? }
+            }
+            DistributionDesc::AshikhminShirley(AshikhminShirleyDesc { exponent_x, exponent_y }) => {
+                MicrofacetDistribution::AshikhminShirley {
+                    exponent_x: EXPONENT_X.check(&join(path, "exponent_x"), exponent_x)?,
+                    exponent_y: EXPONENT_Y.check(&join(path, "exponent_y"), exponent_y)?,
+                }
+            }
+            DistributionDesc::Beckmann(AlphaDesc { alpha, alpha_x, alpha_y }) => {
+                let (ax, ay) = alpha_pair(path, alpha, alpha_x, alpha_y)?;
+                MicrofacetDistribution::Beckmann { alpha_x: ax, alpha_y: ay }
+            }
+            DistributionDesc::Ggx(AlphaDesc { alpha, alpha_x, alpha_y }) => {
+                let (ax, ay) = alpha_pair(path, alpha, alpha_x, alpha_y)?;
+                MicrofacetDistribution::Ggx { alpha_x: ax, alpha_y: ay }
+            }
+        })
+    }
+}
+
+/// `sample_wh` of an f64 direction (for tests and tools).
+pub fn sample_wh_f64(d: &MicrofacetDistribution, wo: Vec3, u: Vec2) -> Vec3 {
+    d.sample_wh::<f64>(wo.into(), [u.x, u.y]).into()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::geometry::spherical_direction;
-    use crate::math::erf;
+    use crate::math::{erf, erfc, safe_sqrt};
     use crate::sampling::Sampler;
 
     fn all() -> Vec<MicrofacetDistribution> {
@@ -292,7 +422,7 @@ mod tests {
     #[test]
     fn projected_area_is_normalised() {
         for d in all() {
-            let v = integrate_hemisphere(|w| d.d(w) * w.z);
+            let v = integrate_hemisphere(|w| d.d_f64(w) * w.z);
             let tol = if matches!(d, AshikhminShirley { .. }) { 0.05 } else { 2e-3 };
             assert!((v - 1.0).abs() < tol, "{d:?}: {v}");
         }
@@ -303,7 +433,7 @@ mod tests {
         for d in all() {
             for theta in [0.0, 0.7, 1.4] {
                 let wo = spherical_direction(theta, 0.3);
-                let v = integrate_hemisphere(|w| d.pdf_wh(wo, w));
+                let v = integrate_hemisphere(|w| d.pdf_wh::<f64>(wo.into(), w.into()));
                 assert!((v - 1.0).abs() < 2e-3, "{d:?} theta {theta}: {v}");
             }
         }
@@ -315,7 +445,7 @@ mod tests {
         for d in all().into_iter().filter(|d| d.has_smith()) {
             for theta in [0.2, 1.0, 1.5] {
                 let wo = spherical_direction(theta, 1.1);
-                let v = integrate_hemisphere(|w| d.g1(wo) * wo.dot(w).max(0.0) * d.d(w));
+                let v = integrate_hemisphere(|w| d.g1::<f64>(wo.into()) * wo.dot(w).max(0.0) * d.d_f64(w));
                 assert!((v - wo.z).abs() < 3e-3 * wo.z.max(0.1), "{d:?} theta {theta}: {v} vs {}", wo.z);
             }
         }
@@ -328,9 +458,9 @@ mod tests {
         let tan_t: f64 = 2.0; // a = 1/(0.5*2) = 1
         let w = Vec3::new(tan_t, 0.0, 1.0).normalize();
         let expect = 0.5 * (erf(1.0) - 1.0) + (-1.0f64).exp() / (2.0 * PI.sqrt());
-        assert!((d.lambda(w) - expect).abs() < 1e-14);
-        assert_eq!(d.lambda(Vec3::Z), 0.0);
-        assert!(d.g1(Vec3::X) == 0.0);
+        assert!((d.lambda::<f64>(w.into()) - expect).abs() < 1e-14);
+        assert_eq!(d.lambda::<f64>(Vec3::Z.into()), 0.0);
+        assert!(d.g1::<f64>(Vec3::X.into()) == 0.0);
     }
 
     #[test]
@@ -340,7 +470,7 @@ mod tests {
             for theta in [0.0, 0.5, 1.2, crate::math::FRAC_PI_2, 2.5] {
                 let wo = spherical_direction(theta, 0.4);
                 for _ in 0..2000 {
-                    let wh = d.sample_wh(wo, s.next_2d());
+                    let wh = sample_wh_f64(&d, wo, s.next_2d());
                     assert!(wh.is_finite() && (wh.length() - 1.0).abs() < 1e-9 && wh.z > 0.0, "{d:?} {wh}");
                 }
             }
@@ -354,7 +484,7 @@ mod tests {
             let cdf = |x: f64| cot * sqrt_pi_2 * erfc(-x) + 0.5 * (-x * x).exp();
             for i in 1..100 {
                 let u = i as f64 / 100.0;
-                let x = sample_beckmann_slope_x(cot, u);
+                let x = sample_beckmann_slope_x::<f64>(cot, u);
                 assert!((cdf(x) / cdf(cot) - u).abs() < 1e-9, "cot {cot} u {u} x {x}");
             }
         }

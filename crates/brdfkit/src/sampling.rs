@@ -2,7 +2,8 @@
 //! that feed them.
 
 use crate::geometry::{Vec2, Vec3};
-use crate::math::{FRAC_1_PI, INV_2PI, INV_4PI, ONE_MINUS_EPSILON, PI, safe_sqrt};
+use crate::lanes::{Real, V3};
+use crate::math::{FRAC_1_PI, INV_2PI, INV_4PI, ONE_MINUS_EPSILON, PI};
 use rand_core::Rng;
 use rand_pcg::Pcg64;
 
@@ -37,61 +38,105 @@ impl Sampler {
 }
 
 /// Shirley & Chiu's concentric map from the square to the unit disk (J. Graphics Tools 1997).
+#[inline(always)]
+pub fn concentric_disk<T: Real>(u: [T; 2]) -> (T, T) {
+    let ox = u[0].mul_add(T::c(2.0), -T::one());
+    let oy = u[1].mul_add(T::c(2.0), -T::one());
+    let wide = ox.abs().gt(oy.abs());
+    let r = T::select(wide, ox, oy);
+    // theta = pi/4 (oy/ox), or pi/2 - pi/4 (ox/oy); the centre maps to the centre.
+    let q = T::select(wide, oy / ox, ox / oy).keep(r.abs().gt(T::zero()));
+    let theta = T::select(wide, q * T::c(PI / 4.0), T::c(PI / 2.0) - q * T::c(PI / 4.0));
+    let (s, c) = theta.sin_cos();
+    (r * c, r * s)
+}
+
+/// `concentric_disk` in f64.
 pub fn sample_concentric_disk(u: Vec2) -> Vec2 {
-    let o = 2.0 * u - Vec2::ONE;
-    if o.x == 0.0 && o.y == 0.0 {
-        return Vec2::ZERO;
-    }
-    let (r, theta) =
-        if o.x.abs() > o.y.abs() { (o.x, PI / 4.0 * (o.y / o.x)) } else { (o.y, PI / 2.0 - PI / 4.0 * (o.x / o.y)) };
-    r * Vec2::new(theta.cos(), theta.sin())
+    let (x, y) = concentric_disk([u.x, u.y]);
+    Vec2::new(x, y)
 }
 
 /// Cosine-weighted direction on the upper hemisphere (Malley's method); density cos(theta)/pi.
+#[inline(always)]
+pub fn cosine_hemisphere<T: Real>(u: [T; 2]) -> V3<T> {
+    let (x, y) = concentric_disk(u);
+    V3::new(x, y, (T::one() - x * x - y * y).safe_sqrt())
+}
+
+/// `cosine_hemisphere` in f64.
 pub fn sample_cosine_hemisphere(u: Vec2) -> Vec3 {
-    let d = sample_concentric_disk(u);
-    let z = safe_sqrt(1.0 - d.x * d.x - d.y * d.y);
-    Vec3::new(d.x, d.y, z)
+    cosine_hemisphere([u.x, u.y]).into()
+}
+
+/// Density of `cosine_hemisphere`: max(0, cos theta) / pi.
+#[inline(always)]
+pub fn cosine_hemisphere_density<T: Real>(cos_theta: T) -> T {
+    cos_theta.max(T::zero()) * T::c(FRAC_1_PI)
 }
 
 #[inline]
 pub fn cosine_hemisphere_pdf(cos_theta: f64) -> f64 {
-    cos_theta.max(0.0) * FRAC_1_PI
+    cosine_hemisphere_density(cos_theta)
 }
 
 /// Uniform direction on the upper hemisphere; density 1/(2 pi).
+#[inline(always)]
+pub fn uniform_hemisphere<T: Real>(u: [T; 2]) -> V3<T> {
+    let z = u[0];
+    let r = (T::one() - z * z).safe_sqrt();
+    let (s, c) = (T::c(2.0 * PI) * u[1]).sin_cos();
+    V3::new(r * c, r * s, z)
+}
+
+/// `uniform_hemisphere` in f64.
 pub fn sample_uniform_hemisphere(u: Vec2) -> Vec3 {
-    let z = u.x;
-    let r = safe_sqrt(1.0 - z * z);
-    let phi = 2.0 * PI * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    uniform_hemisphere([u.x, u.y]).into()
 }
 
 pub const UNIFORM_HEMISPHERE_PDF: f64 = INV_2PI;
 
 /// Uniform direction on the sphere; density 1/(4 pi).
+#[inline(always)]
+pub fn uniform_sphere<T: Real>(u: [T; 2]) -> V3<T> {
+    let z = u[0].mul_add(T::c(-2.0), T::one());
+    let r = (T::one() - z * z).safe_sqrt();
+    let (s, c) = (T::c(2.0 * PI) * u[1]).sin_cos();
+    V3::new(r * c, r * s, z)
+}
+
+/// `uniform_sphere` in f64.
 pub fn sample_uniform_sphere(u: Vec2) -> Vec3 {
-    let z = 1.0 - 2.0 * u.x;
-    let r = safe_sqrt(1.0 - z * z);
-    let phi = 2.0 * PI * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    uniform_sphere([u.x, u.y]).into()
 }
 
 pub const UNIFORM_SPHERE_PDF: f64 = INV_4PI;
 
 /// Direction about +z with density (n + 1)/(2 pi) cos^n(theta) on the upper hemisphere: the
 /// Phong lobe (Lafortune & Willems 1994, "Using the modified Phong reflectance model").
-pub fn sample_cosine_power(u: Vec2, n: f64) -> Vec3 {
-    let cos_t = u.x.powf(1.0 / (n + 1.0));
-    let sin_t = safe_sqrt(1.0 - cos_t * cos_t);
-    let phi = 2.0 * PI * u.y;
-    Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+#[inline(always)]
+pub fn cosine_power<T: Real>(u: [T; 2], n: f64) -> V3<T> {
+    let cos_t = u[0].powf(T::c(1.0 / (n + 1.0)));
+    let sin_t = (T::one() - cos_t * cos_t).safe_sqrt();
+    let (s, c) = (T::c(2.0 * PI) * u[1]).sin_cos();
+    V3::new(sin_t * c, sin_t * s, cos_t)
 }
 
-/// Density of `sample_cosine_power` at a direction with the given cosine to the lobe axis.
+/// `cosine_power` in f64.
+pub fn sample_cosine_power(u: Vec2, n: f64) -> Vec3 {
+    cosine_power([u.x, u.y], n).into()
+}
+
+/// Density of `cosine_power` at a direction with the given cosine to the lobe axis.
+#[inline(always)]
+pub fn cosine_power_density<T: Real>(cos_t: T, n: f64) -> T {
+    (cos_t.max(T::zero()).min(T::one()).powf(T::c(n)) * T::c((n + 1.0) * INV_2PI)).keep(cos_t.gt(T::zero()))
+}
+
+/// `cosine_power_density` in f64.
 #[inline]
 pub fn cosine_power_pdf(cos_t: f64, n: f64) -> f64 {
-    if cos_t <= 0.0 { 0.0 } else { (n + 1.0) * INV_2PI * cos_t.powf(n) }
+    cosine_power_density(cos_t, n)
 }
 
 /// Pick an index with probability proportional to `weights` using `u` in [0,1); returns the index

@@ -1,10 +1,15 @@
-//! The batch path agrees with the scalar models at every instruction-set level, including
-//! lengths that are not multiples of the vector width, grazing and below-horizon directions.
+//! The batch path agrees with the f64 models at every SIMD level this CPU has, for every model
+//! of the gallery and for edge configurations: f and pdf to 1e-4 relative (lengths that are not
+//! multiples of the lane count, grazing and below-horizon directions included), and sample_f
+//! draws the same directions and weights from the same random numbers.
 
-use brdfkit::batch::{SimdLevel, f_batch_at_level};
+use brdfkit::Bsdf;
+use brdfkit::batch::{SampleOut, f_batch_at, pdf_batch_at, sample_batch_at};
+use brdfkit::catalog::GALLERY;
+use brdfkit::lanes::Level;
 use brdfkit::material::MaterialDesc;
 use brdfkit::sampling::{Sampler, sample_uniform_sphere};
-use brdfkit::{TransportMode, Vec3};
+use brdfkit::{TransportMode, Vec2, Vec3};
 
 fn pairs(n: usize) -> Vec<(Vec3, Vec3)> {
     let mut s = Sampler::new(5, 0);
@@ -19,39 +24,63 @@ fn pairs(n: usize) -> Vec<(Vec3, Vec3)> {
     v.push((Vec3::new(1.0, 0.0, 1e-4).normalize(), Vec3::new(-1.0, 0.0, 1e-4).normalize()));
     v.push((Vec3::new(0.0, 1.0, 1e-3).normalize(), Vec3::new(0.0, 1.0, 1e-3).normalize()));
     v.push((Vec3::X, Vec3::Z));
+    v.push((Vec3::Z, -Vec3::Z));
     v
 }
 
-#[test]
-fn batch_matches_scalar_at_every_level() {
-    let materials = [
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
+/// The materials: the gallery, and configurations that stress the lane code.
+fn materials() -> Vec<(String, Bsdf)> {
+    let extra = [
         r#"{"type":"microfacet","reflectance":[0.9,0.8,0.7],"distribution":{"type":"ggx","alpha_x":0.05,"alpha_y":0.6},"fresnel":{"type":"conductor","eta":[2.5,1.0,0.2],"k":[3.4,0.5,4.0]},"masking":"smith-correlated"}"#,
-        // Aluminium, the hardest metal preset for the AVX-512 kernel's Fresnel spline, and an
-        // index whose Brewster-like dip the spline refuses (the exact Fresnel form instead).
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.5},"fresnel":{"type":"conductor","material":"Al"}}"#,
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","eta":[10.0,1.0,0.2],"k":[0.5,0.5,4.0]}}"#,
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.02},"fresnel":{"type":"schlick","r0":[0.04,0.5,0.9]}}"#,
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":1.5},"fresnel":{"type":"dielectric","eta":1.5}}"#,
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.4},"fresnel":{"type":"none"}}"#,
-        r#"{"type":"lambertian","reflectance":0.5}"#,
-        r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#,
+        r#"{"type":"microfacet","distribution":{"type":"beckmann","alpha_x":0.1,"alpha_y":0.5},"fresnel":{"type":"dielectric","eta":1.5}}"#,
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":1.5},"fresnel":{"type":"none"}}"#,
+        r#"{"type":"rough-dielectric","eta":0.8,"distribution":{"type":"beckmann","alpha":0.4},"masking":"smith-correlated"}"#,
+        r#"{"type":"oren-nayar","reflectance":[0.9,0.5,0.1],"sigma":60}"#,
     ];
+    GALLERY
+        .iter()
+        .map(|(n, j)| (n.to_string(), *j))
+        .chain(extra.iter().map(|j| (j.to_string(), *j)))
+        .map(|(n, j)| (n, MaterialDesc::from_json_str(j).unwrap().build().unwrap()))
+        .collect()
+}
+
+fn simd_levels() -> Vec<Level> {
+    let levels: Vec<Level> = Level::available_levels().into_iter().filter(|l| *l != Level::Scalar).collect();
+    let missing: Vec<&str> = Level::ALL.iter().filter(|l| !l.available()).map(|l| l.name()).collect();
+    eprintln!("batch: SIMD levels tested {levels:?}; not on this CPU (not tested): {missing:?}");
+    assert!(!levels.is_empty(), "no SIMD level on this CPU: nothing vectorised was tested");
+    levels
+}
+
+/// |got - want| within f32 precision of the inputs' conditioning: 1e-4 relative, with an
+/// absolute floor at 1e-5 of the largest value of the batch (where values cancel or vanish).
+fn close(got: f32, want: f64, scale: f64) -> bool {
+    got.is_finite() && (got as f64 - want).abs() <= 1e-4 * want.abs() + 1e-5 * scale + 1e-12
+}
+
+#[test]
+fn f_and_pdf_match_f64_at_every_level() {
     let p = pairs(1021);
     let n = p.len();
     let col = |f: fn(&(Vec3, Vec3)) -> f64| -> Vec<f32> { p.iter().map(|x| f(x) as f32).collect() };
     let (ox, oy, oz) = (col(|x| x.0.x), col(|x| x.0.y), col(|x| x.0.z));
     let (ix, iy, iz) = (col(|x| x.1.x), col(|x| x.1.y), col(|x| x.1.z));
-    for m in materials {
-        let b = MaterialDesc::from_json_str(m).unwrap().build().unwrap();
-        for level in [SimdLevel::Scalar, SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512] {
-            if !level.available() {
-                eprintln!("{level:?} not available on this CPU");
-                continue;
-            }
-            // Unaligned, odd-length outputs exercise the heads and tails of the vector loops.
+    // The f32 inputs, evaluated in f64.
+    let wo32: Vec<Vec3> = (0..n).map(|k| Vec3::new(ox[k] as f64, oy[k] as f64, oz[k] as f64)).collect();
+    let wi32: Vec<Vec3> = (0..n).map(|k| Vec3::new(ix[k] as f64, iy[k] as f64, iz[k] as f64)).collect();
+    let levels = simd_levels();
+    for (name, b) in materials() {
+        let want_f: Vec<[f64; 3]> = (0..n).map(|k| b.f(wo32[k], wi32[k], TransportMode::Radiance).0).collect();
+        let want_p: Vec<f64> = (0..n).map(|k| b.pdf(wo32[k], wi32[k])).collect();
+        let fscale = want_f.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let pscale = want_p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for &level in &levels {
+            // Unaligned, odd-length outputs exercise the tails of the lane loops.
             let (mut r, mut g, mut bb) = (vec![0f32; n + 1], vec![0f32; n + 1], vec![0f32; n + 1]);
-            f_batch_at_level(
+            f_batch_at(
                 &b,
                 level,
                 [&ox, &oy, &oz],
@@ -59,40 +88,91 @@ fn batch_matches_scalar_at_every_level() {
                 TransportMode::Radiance,
                 [&mut r[1..], &mut g[1..], &mut bb[1..]],
             );
-            for (k, (wo, wi)) in p.iter().enumerate() {
-                // The f32 inputs, evaluated in f64.
-                let wo32 = Vec3::new(ox[k] as f64, oy[k] as f64, oz[k] as f64);
-                let wi32 = Vec3::new(ix[k] as f64, iy[k] as f64, iz[k] as f64);
-                let expect = b.f(wo32, wi32, TransportMode::Radiance);
+            let mut pdf = vec![0f32; n + 1];
+            pdf_batch_at(&b, level, [&ox, &oy, &oz], [&ix, &iy, &iz], &mut pdf[1..]);
+            for k in 0..n {
                 let got = [r[k + 1], g[k + 1], bb[k + 1]];
                 for c in 0..3 {
-                    let e = expect[c];
-                    let tol = 2e-5 * e.abs() + 1e-6;
-                    assert!(got[c].is_finite(), "{m} {level:?}: non-finite at {wo} {wi}");
                     assert!(
-                        (got[c] as f64 - e).abs() <= tol,
-                        "{m} {level:?} at wo {wo} wi {wi} channel {c}: {} vs {e}",
-                        got[c]
+                        close(got[c], want_f[k][c], fscale),
+                        "{name} {level} f at wo {} wi {} channel {c}: {} vs {}",
+                        wo32[k],
+                        wi32[k],
+                        got[c],
+                        want_f[k][c]
                     );
                 }
+                assert!(
+                    close(pdf[k + 1], want_p[k], pscale),
+                    "{name} {level} pdf at wo {} wi {}: {} vs {}",
+                    wo32[k],
+                    wi32[k],
+                    pdf[k + 1],
+                    want_p[k]
+                );
             }
         }
     }
 }
 
 #[test]
-fn conductor_kernel_takes_the_spline_only_where_it_fits() {
-    if !SimdLevel::Avx512.available() {
-        eprintln!("AVX-512 not available on this CPU: the spline is not used");
-        return;
+fn sample_matches_f64_at_every_level() {
+    let n = 2003;
+    let mut s = Sampler::new(9, 1);
+    let wo: Vec<Vec3> = (0..n)
+        .map(|k| {
+            let w = sample_uniform_sphere(s.next_2d());
+            if k % 5 == 0 { w } else { Vec3::new(w.x, w.y, w.z.abs()) }
+        })
+        .collect();
+    let rnd: Vec<[f32; 3]> = (0..n).map(|_| [s.next_1d() as f32, s.next_1d() as f32, s.next_1d() as f32]).collect();
+    let (ox, oy, oz): (Vec<f32>, Vec<f32>, Vec<f32>) = (
+        wo.iter().map(|w| w.x as f32).collect(),
+        wo.iter().map(|w| w.y as f32).collect(),
+        wo.iter().map(|w| w.z as f32).collect(),
+    );
+    let uc: Vec<f32> = rnd.iter().map(|r| r[0]).collect();
+    let (u0, u1): (Vec<f32>, Vec<f32>) = (rnd.iter().map(|r| r[1]).collect(), rnd.iter().map(|r| r[2]).collect());
+    let levels = simd_levels();
+    for (name, b) in materials() {
+        for &level in &levels {
+            let mut o: Vec<Vec<f32>> = (0..7).map(|_| vec![0f32; n]).collect();
+            let [wx, wy, wz, r, g, bb, pdf] = &mut o[..] else { unreachable!() };
+            sample_batch_at(
+                &b,
+                level,
+                [&ox, &oy, &oz],
+                &uc,
+                [&u0, &u1],
+                TransportMode::Radiance,
+                SampleOut { wi: [wx, wy, wz], weight: [r, g, bb], pdf },
+            );
+            let mut mismatched = 0;
+            for k in 0..n {
+                let wo32 = Vec3::new(ox[k] as f64, oy[k] as f64, oz[k] as f64);
+                let want =
+                    b.sample_f(wo32, uc[k] as f64, Vec2::new(u0[k] as f64, u1[k] as f64), TransportMode::Radiance);
+                let got_valid = o[6][k] > 0.0;
+                for v in o.iter().map(|c| c[k]) {
+                    assert!(v.is_finite(), "{name} {level}: non-finite sample output");
+                }
+                match want {
+                    Some(w) if got_valid => {
+                        let gwi = Vec3::new(o[0][k] as f64, o[1][k] as f64, o[2][k] as f64);
+                        let ww = w.weight();
+                        let same_dir = (gwi - w.wi).length() < 2e-3;
+                        let same_weight = (0..3).all(|c| (o[3 + c][k] as f64 - ww[c]).abs() <= 2e-3 * ww[c].abs() + 1e-5);
+                        if !(same_dir && same_weight) {
+                            mismatched += 1;
+                        }
+                    }
+                    None if !got_valid => {}
+                    // A sample on the boundary of a lobe choice or of the hemisphere may go
+                    // either way in f32.
+                    _ => mismatched += 1,
+                }
+            }
+            assert!(mismatched * 200 <= n, "{name} {level}: {mismatched} of {n} samples differ from f64");
+        }
     }
-    let build = |m: &str| MaterialDesc::from_json_str(m).unwrap().build().unwrap();
-    let gold = build(
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
-    );
-    let dip = build(
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","eta":[10,1,1],"k":[0.5,3,3]}}"#,
-    );
-    assert!(brdfkit::batch::path_name(&gold).contains("spline"));
-    assert!(!brdfkit::batch::path_name(&dip).contains("spline"));
 }

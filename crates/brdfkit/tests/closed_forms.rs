@@ -115,7 +115,7 @@ fn blinn_distribution_integrates_to_one() {
     // ∫ D(wh) cos(theta_h) dwh = 1 for (e + 2)/(2 pi) cos^e.
     for e in [0.0, 5.0, 50.0, 500.0] {
         let d = brdfkit::microfacet::MicrofacetDistribution::Blinn { exponent: e };
-        let v = hemisphere_integral(|w| d.d(w) * w.z, 20000, 4);
+        let v = hemisphere_integral(|w| d.d_f64(w) * w.z, 20000, 4);
         assert!((v - 1.0).abs() < 1e-3, "e {e}: {v}");
     }
 }

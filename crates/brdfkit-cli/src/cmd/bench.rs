@@ -1,8 +1,11 @@
-//! `brdfkit bench MATERIAL [--n N]`: throughput of batch evaluation on all cores.
+//! `brdfkit bench MATERIAL [--n N] [--op f|pdf|sample]`: throughput of the batch path on all
+//! cores, at the active SIMD level.
 
 use crate::common;
 use anyhow::{Result, anyhow};
 use brdfkit::TransportMode;
+use brdfkit::batch::{SampleOut, pdf_batch, sample_batch};
+use brdfkit::lanes::Level;
 use brdfkit::sampling::{Sampler, sample_uniform_hemisphere};
 use rayon::prelude::*;
 use std::io::Write;
@@ -18,6 +21,10 @@ pub struct Args {
     /// Timed repetitions (the median is reported)
     #[arg(long, default_value_t = 7)]
     reps: usize,
+    /// The operation: f (evaluate), pdf (density) or sample (one sample of wi per wo, from
+    /// pre-generated random numbers, storing wi, the weight and the pdf)
+    #[arg(long, default_value = "f", value_parser = ["f", "pdf", "sample"])]
+    op: String,
 }
 
 /// Pairs handed to one task.
@@ -53,18 +60,55 @@ pub fn run(a: Args) -> Result<()> {
                 }
             });
     }
-    let mut outs: Vec<Vec<f32>> = (0..3).map(|_| vec![0f32; n]).collect();
-    let pass = |outs: &mut Vec<Vec<f32>>| {
-        let [r, g, b] = &mut outs[..] else { unreachable!() };
-        r.par_chunks_mut(CHUNK).zip(g.par_chunks_mut(CHUNK)).zip(b.par_chunks_mut(CHUNK)).enumerate().for_each(
-            |(c, ((r, g), b))| {
-                let lo = c * CHUNK;
-                let hi = lo + r.len();
-                let wo = [&dirs[0][lo..hi], &dirs[1][lo..hi], &dirs[2][lo..hi]];
-                let wi = [&dirs[3][lo..hi], &dirs[4][lo..hi], &dirs[5][lo..hi]];
-                bsdf.f_batch(wo, wi, TransportMode::Radiance, [r, g, b]);
+    // Outputs: f (3), pdf (1), or wi, weight and pdf (7). For sampling, the inputs' wi arrays
+    // hold the random numbers uc, u1, u2 (uniform in [0, 1)).
+    let n_out = match a.op.as_str() {
+        "f" => 3,
+        "pdf" => 1,
+        _ => 7,
+    };
+    if a.op == "sample" {
+        let [_, _, _, uc, u1, u2] = &mut dirs[..] else { unreachable!() };
+        uc.par_chunks_mut(CHUNK).zip(u1.par_chunks_mut(CHUNK)).zip(u2.par_chunks_mut(CHUNK)).enumerate().for_each(
+            |(c, ((uc, u1), u2))| {
+                let mut s = Sampler::new(11, c as u64);
+                for k in 0..uc.len() {
+                    (uc[k], u1[k], u2[k]) =
+                        (s.next_1d() as f32, s.next_1d() as f32, s.next_1d() as f32);
+                }
             },
         );
+    }
+    let mut outs: Vec<Vec<f32>> = (0..n_out).map(|_| vec![0f32; n]).collect();
+    let op = a.op.as_str();
+    let pass = |outs: &mut Vec<Vec<f32>>| {
+        let mut cols: Vec<std::slice::ChunksMut<f32>> = outs.iter_mut().map(|v| v.chunks_mut(CHUNK)).collect();
+        let mut tasks: Vec<Vec<&mut [f32]>> = Vec::new();
+        loop {
+            let t: Vec<&mut [f32]> = cols.iter_mut().filter_map(|c| c.next()).collect();
+            if t.len() < n_out {
+                break;
+            }
+            tasks.push(t);
+        }
+        tasks.into_par_iter().enumerate().for_each(|(c, mut t)| {
+            let lo = c * CHUNK;
+            let hi = lo + t[0].len();
+            let wo = [&dirs[0][lo..hi], &dirs[1][lo..hi], &dirs[2][lo..hi]];
+            let wi = [&dirs[3][lo..hi], &dirs[4][lo..hi], &dirs[5][lo..hi]];
+            match op {
+                "f" => {
+                    let [r, g, b] = &mut t[..] else { unreachable!() };
+                    bsdf.f_batch(wo, wi, TransportMode::Radiance, [r, g, b]);
+                }
+                "pdf" => pdf_batch(&bsdf, wo, wi, t[0]),
+                _ => {
+                    let [x, y, z, r, g, b, p] = &mut t[..] else { unreachable!() };
+                    let out = SampleOut { wi: [x, y, z], weight: [r, g, b], pdf: p };
+                    sample_batch(&bsdf, wo, wi[0], [wi[1], wi[2]], TransportMode::Radiance, out);
+                }
+            }
+        });
     };
     pass(&mut outs); // warm-up
     let mut rates = Vec::with_capacity(a.reps);
@@ -79,6 +123,8 @@ pub fn run(a: Args) -> Result<()> {
     let checksum: f64 = outs.iter().map(|v| v.iter().map(|&x| x as f64).sum::<f64>()).sum();
     let mut out = common::stdout();
     writeln!(out, "evals_per_second: {median:.4e}")?;
+    writeln!(out, "op: {op}")?;
+    writeln!(out, "simd: {}", Level::active())?;
     writeln!(out, "best_evals_per_second: {best:.4e}")?;
     writeln!(out, "pairs: {n}")?;
     writeln!(out, "repetitions: {}", a.reps)?;

@@ -18,8 +18,8 @@ pub fn run(a: Args) -> Result<()> {
     writeln!(out, "Models (the \"type\" of a material description):")?;
     for m in MODELS {
         writeln!(out, "  {:<22} {}", m.name, m.summary)?;
-        for (p, d) in m.params {
-            writeln!(out, "      {p:<18} {d}")?;
+        for p in m.params {
+            writeln!(out, "      {:<18} {}", p.name, p.describe())?;
         }
         if a.examples {
             writeln!(out, "      example: {}", m.example)?;

@@ -1,4 +1,5 @@
-//! Blinn-Phong reflection as a BRDF, with the classic local-shading ambient term.
+//! Blinn-Phong reflection as a BRDF, with the classic local-shading ambient term
+//! (`"blinn-phong"`).
 //!
 //! Parameters:
 //! - `diffuse` kd (RGB), `specular` ks (RGB);
@@ -10,11 +11,16 @@
 //! Sampling: a cosine-weighted diffuse lobe, and half vectors with density (n+1)/(2 pi) cos^n
 //! theta_h mapped to wi by reflection about them.
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::geometry::{Vec2, Vec3, reflect};
+use super::phong::{AMBIENT, DIFFUSE, EXPONENT, PhongDesc, SPECULAR, diffuse_share, phong_fields};
+use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
+use crate::catalog::{Description, Kind, ModelInfo, Param};
+use crate::lanes::{C3, Real, V3};
+use crate::material::DescError;
 use crate::math::{FRAC_1_PI, PI};
-use crate::sampling::{cosine_hemisphere_pdf, cosine_power_pdf, sample_cosine_hemisphere, sample_cosine_power};
+use crate::sampling::{cosine_power, cosine_power_density};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Blinn 1977, "Models of light reflection for computer synthesized pictures", read as a BRDF:
 /// f = kd/pi + ks (n.h)^n, with h the half vector of wo and wi.
@@ -32,53 +38,77 @@ impl BlinnPhong {
     pub fn specular_scale(&self) -> f64 {
         if self.normalized { (self.exponent + 8.0) / (8.0 * PI) } else { 1.0 }
     }
+}
 
+impl TwoLobes for BlinnPhong {
     fn diffuse_probability(&self) -> f64 {
-        let d = self.diffuse.luminance().max(0.0);
         let s = self.specular.luminance().max(0.0) * self.specular_scale() * 8.0 * PI / (self.exponent + 8.0);
-        if d + s > 0.0 { d / (d + s) } else { 1.0 }
+        diffuse_share(self.diffuse, s)
+    }
+    #[inline(always)]
+    fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask) {
+        let wh = cosine_power(u, self.exponent);
+        (wo.reflect(wh), wo.dot(wh).gt(T::zero()))
     }
 }
 
-impl BxDF for BlinnPhong {
+impl Model for BlinnPhong {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let h = (wo + wi).normalize_or_zero();
-        let spec = if h.z > 0.0 { h.z.min(1.0).powf(self.exponent) * self.specular_scale() } else { 0.0 };
-        self.diffuse * FRAC_1_PI + self.specular * spec
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
+        let spec = h.z.min(T::one()).max(T::zero()).powf(T::c(self.exponent)).keep(h.z.gt(T::zero()))
+            * T::c(self.specular_scale());
+        (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
     }
 
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = if uc < self.diffuse_probability() {
-            sample_cosine_hemisphere(u)
-        } else {
-            let wh = sample_cosine_power(u, self.exponent);
-            if wo.dot(wh) <= 0.0 {
-                return None;
-            }
-            reflect(wo, wh)
-        };
-        super::reflection_sample(self, wo, wi, mode)
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        diffuse_or_glossy(self, wo, uc, u, mode)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let pd = self.diffuse_probability();
-        let wh = (wo + wi).normalize_or_zero();
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let wh = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
         let d = wo.dot(wh);
-        let spec = if d > 0.0 { cosine_power_pdf(wh.z.min(1.0), self.exponent) / (4.0 * d) } else { 0.0 };
-        let p = pd * cosine_hemisphere_pdf(wi.z) + (1.0 - pd) * spec;
-        if p.is_finite() { p } else { 0.0 }
+        let glossy = (cosine_power_density(wh.z.min(T::one()), self.exponent) / (T::c(4.0) * d)).keep(d.gt(T::zero()));
+        two_lobe_density(self.diffuse_probability(), wi.z, glossy)
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
+    }
+}
+
+/// `{"type":"blinn-phong", ...}`: the fields of Phong's description.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct BlinnPhongDesc(pub PhongDesc);
+
+impl Description for BlinnPhongDesc {
+    type Model = BlinnPhong;
+    const INFO: ModelInfo = ModelInfo {
+        name: "blinn-phong",
+        summary: "Blinn 1977 as a BRDF: kd/pi + ks (n.h)^n",
+        params: &[
+            DIFFUSE,
+            SPECULAR,
+            EXPONENT,
+            Param {
+                name: "normalized",
+                kind: Kind::Bool { default: false },
+                doc: "scale the lobe by (n+8)/(8 pi)",
+            },
+            AMBIENT,
+        ],
+        example: r#"{"type":"blinn-phong","diffuse":[0.1,0.2,0.5],"specular":0.3,"exponent":60,"normalized":true}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<BlinnPhong, DescError> {
+        let (diffuse, specular, exponent, normalized, ambient) = phong_fields(&self.0, path)?;
+        Ok(BlinnPhong { diffuse, specular, exponent, normalized, ambient })
     }
 }

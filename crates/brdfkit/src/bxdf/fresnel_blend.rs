@@ -1,4 +1,5 @@
-//! Ashikhmin-Shirley's Fresnel blend: a glossy coat over a diffuse base, energy-coupled.
+//! Ashikhmin-Shirley's Fresnel blend: a glossy coat over a diffuse base, energy-coupled
+//! (`"fresnel-blend"`).
 //!
 //! Parameters:
 //! - `diffuse` Rd (RGB): the base's albedo;
@@ -8,13 +9,16 @@
 //! Sampling: with probability 1/2 a cosine-weighted direction, else a half vector from the
 //! distribution reflected about.
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
+use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
+use crate::catalog::{Description, ModelInfo, Param, nonneg_color, reflectance01};
 use crate::fresnel::fr_schlick;
-use crate::geometry::{Vec2, Vec3, reflect};
+use crate::lanes::{C3, Real, V3};
+use crate::material::{Color, DescError, join};
 use crate::math::PI;
-use crate::microfacet::MicrofacetDistribution;
-use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
+use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Ashikhmin & Shirley 2000, "An anisotropic Phong BRDF model": diffuse
 /// 28/(23 pi) Rd (1 - Rs) (1 - (1 - cos_i/2)^5) (1 - (1 - cos_o/2)^5) plus specular
@@ -26,51 +30,81 @@ pub struct FresnelBlend {
     pub distribution: MicrofacetDistribution,
 }
 
-impl BxDF for FresnelBlend {
+/// (1 - cos/2)^5.
+#[inline(always)]
+fn p5<T: Real>(c: T) -> T {
+    (T::one() - T::c(0.5) * c).powi(5)
+}
+
+impl TwoLobes for FresnelBlend {
+    fn diffuse_probability(&self) -> f64 {
+        0.5
+    }
+    #[inline(always)]
+    fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask) {
+        let wh = self.distribution.sample_wh(wo, u);
+        (wo.reflect(wh), wo.dot(wh).gt(T::zero()))
+    }
+}
+
+impl Model for FresnelBlend {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let p5 = |c: f64| (1.0 - 0.5 * c).powi(5);
-        let diffuse =
-            self.diffuse * (Rgb::ONE - self.specular) * (28.0 / (23.0 * PI) * (1.0 - p5(wi.z)) * (1.0 - p5(wo.z)));
-        let wh = (wo + wi).normalize_or_zero();
-        if wh == Vec3::ZERO {
-            return diffuse;
-        }
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        let k = (T::one() - p5(wi.z)) * (T::one() - p5(wo.z)) * T::c(28.0 / (23.0 * PI));
+        let diffuse = C3::splat(k).tint(self.diffuse * (Rgb::ONE - self.specular));
+        let h = wo + wi;
+        let len2 = h.length_squared();
+        let wh = h * len2.sqrt().recip();
         let ih = wi.dot(wh).abs();
-        let specular = fr_schlick(ih, self.specular) * (self.distribution.d(wh) / (4.0 * ih * wi.z.max(wo.z)));
-        super::finite_or_zero(diffuse + specular)
+        let s = self.distribution.d(wh) / (T::c(4.0) * ih * wi.z.max(wo.z));
+        let specular = (fr_schlick(ih, self.specular) * s).finite_or_zero().keep(len2.gt(T::zero()));
+        (diffuse + specular).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
     }
 
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = if uc < 0.5 {
-            sample_cosine_hemisphere(u)
-        } else {
-            let wh = self.distribution.sample_wh(wo, u);
-            if wo.dot(wh) <= 0.0 {
-                return None;
-            }
-            reflect(wo, wh)
-        };
-        super::reflection_sample(self, wo, wi, mode)
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        diffuse_or_glossy(self, wo, uc, u, mode)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let wh = (wo + wi).normalize_or_zero();
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let wh = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
         let oh = wo.dot(wh);
-        let spec = if oh > 0.0 { self.distribution.pdf_wh(wo, wh) / (4.0 * oh) } else { 0.0 };
-        let p = 0.5 * (cosine_hemisphere_pdf(wi.z) + spec);
-        if p.is_finite() { p } else { 0.0 }
+        let glossy = (self.distribution.pdf_wh(wo, wh) / (T::c(4.0) * oh)).keep(oh.gt(T::zero()));
+        two_lobe_density(0.5, wi.z, glossy).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
+    }
+}
+
+const DIFFUSE: Param = nonneg_color("diffuse", "Rd, the base's albedo");
+const SPECULAR: Param = reflectance01("specular", "Rs, the coat's Schlick R0");
+
+/// `{"type":"fresnel-blend","diffuse":..,"specular":..,"distribution":D}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FresnelBlendDesc {
+    pub diffuse: Color,
+    pub specular: Color,
+    pub distribution: DistributionDesc,
+}
+
+impl Description for FresnelBlendDesc {
+    type Model = FresnelBlend;
+    const INFO: ModelInfo = ModelInfo {
+        name: "fresnel-blend",
+        summary: "Ashikhmin-Shirley 2000 coupled diffuse and glossy coat",
+        params: &[DIFFUSE, SPECULAR, DISTRIBUTION],
+        example: r#"{"type":"fresnel-blend","diffuse":[0.6,0.1,0.1],"specular":0.05,"distribution":{"type":"ggx","alpha":0.15}}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<FresnelBlend, DescError> {
+        Ok(FresnelBlend {
+            diffuse: DIFFUSE.check_color(&join(path, "diffuse"), &self.diffuse)?,
+            specular: SPECULAR.check_color(&join(path, "specular"), &self.specular)?,
+            distribution: self.distribution.build(&join(path, "distribution"))?,
+        })
     }
 }

@@ -1,8 +1,8 @@
-//! Lafortune's generalised cosine lobes.
+//! Lafortune's generalised cosine lobes (`"lafortune"`).
 //!
 //! Parameters:
 //! - `diffuse` (RGB): a Lambertian term;
-//! - `lobes`: any number of lobes, each with RGB coefficients `cx`, `cy`, `cz` and an RGB
+//! - `lobes`: up to 64 lobes, each with RGB coefficients `cx`, `cy`, `cz` and an RGB
 //!   `exponent`. cx = cy = -1, cz = 1 is a Phong lobe about the mirror direction; cx = cy > 0
 //!   gives retro-reflection; |cx| != |cz| moves the lobe off-specular.
 //!
@@ -10,13 +10,15 @@
 //! (cx wo.x, cy wo.y, cz wo.z) with luminance-averaged coefficients, picked in proportion to
 //! estimated albedos.
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::geometry::{Frame, Vec2, Vec3};
+use super::{BxdfFlags, Model, Sampled, TransportMode, reflection_sample};
+use crate::catalog::{Description, Kind, MAX_EXPONENT, ModelInfo, Param, nonneg_color};
+use crate::lanes::{C3, Mask, Real, V3};
+use crate::material::{Color, DescError, err, join};
 use crate::math::{FRAC_1_PI, PI};
-use crate::sampling::{
-    cosine_hemisphere_pdf, cosine_power_pdf, sample_cosine_hemisphere, sample_cosine_power, sample_discrete,
-};
+use crate::sampling::{cosine_hemisphere, cosine_hemisphere_density, cosine_power, cosine_power_density};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// One lobe: (cx wo.x wi.x + cy wo.y wi.y + cz wo.z wi.z)^exponent per channel; zero where the
 /// base is not positive.
@@ -36,98 +38,141 @@ pub struct Lafortune {
     pub lobes: Vec<LafortuneLobe>,
 }
 
-/// Sampling shape of a lobe for a given wo: its unit axis, exponent and magnitude.
-struct LobeShape {
-    axis: Vec3,
-    exponent: f64,
-    weight: f64,
+/// The sampling shape of a lobe for the lanes' wo: its unit axis, and its weight (peak value
+/// |a|^n times the lobe's solid angle 2 pi / (n + 1)).
+#[inline(always)]
+fn shape<T: Real>(lobe: &LafortuneLobe, wo: V3<T>) -> (V3<T>, T) {
+    let a = V3::new(wo.x * T::c(lobe.cx.luminance()), wo.y * T::c(lobe.cy.luminance()), wo.z * T::c(lobe.cz.luminance()));
+    let n = sampling_exponent(lobe);
+    let len = a.length();
+    let w = (len.powf(T::c(n)) * T::c(2.0 * PI / (n + 1.0))).keep(len.gt(T::zero())).finite_or_zero();
+    (a * len.recip(), w)
 }
 
-const MAX_LOBES_ON_STACK: usize = 8;
+/// The exponent a lobe is sampled with: its luminance-averaged exponent.
+fn sampling_exponent(lobe: &LafortuneLobe) -> f64 {
+    lobe.exponent.luminance().max(0.0)
+}
 
 impl Lafortune {
-    fn shape(lobe: &LafortuneLobe, wo: Vec3) -> LobeShape {
-        let a = Vec3::new(lobe.cx.luminance() * wo.x, lobe.cy.luminance() * wo.y, lobe.cz.luminance() * wo.z);
-        let n = lobe.exponent.luminance().max(0.0);
-        let len = a.length();
-        if !(len > 0.0) || !len.is_finite() {
-            return LobeShape { axis: Vec3::Z, exponent: n, weight: 0.0 };
-        }
-        // Peak value |a|^n times the lobe's solid angle 2 pi / (n + 1).
-        let weight = len.powf(n) * 2.0 * PI / (n + 1.0);
-        LobeShape { axis: a / len, exponent: n, weight: if weight.is_finite() { weight } else { 0.0 } }
-    }
-
-    /// Component weights: diffuse first, then each lobe.
-    fn weights(&self, wo: Vec3, out: &mut Vec<f64>, shapes: &mut Vec<LobeShape>) {
-        out.clear();
-        shapes.clear();
-        out.push(self.diffuse.luminance().max(0.0));
-        for l in &self.lobes {
-            let s = Self::shape(l, wo);
-            out.push(s.weight);
-            shapes.push(s);
-        }
-        if out.iter().all(|&w| w <= 0.0) {
-            out[0] = 1.0;
-        }
+    /// The diffuse term's sampling weight (1 when every weight vanishes).
+    #[inline(always)]
+    fn diffuse_weight<T: Real>(&self, lobes_total: T) -> T {
+        let d = T::c(self.diffuse.luminance().max(0.0));
+        T::select((d + lobes_total).gt(T::zero()), d, T::one())
     }
 }
 
-impl BxDF for Lafortune {
+impl Model for Lafortune {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let mut v = self.diffuse * FRAC_1_PI;
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        let mut v = C3::c(self.diffuse * FRAC_1_PI);
         let (x, y, z) = (wo.x * wi.x, wo.y * wi.y, wo.z * wi.z);
         for l in &self.lobes {
             for c in 0..3 {
-                let base = l.cx[c] * x + l.cy[c] * y + l.cz[c] * z;
-                if base > 0.0 {
-                    v[c] += base.powf(l.exponent[c]);
-                }
+                let base = x * T::c(l.cx[c]) + y * T::c(l.cy[c]) + z * T::c(l.cz[c]);
+                v.0[c] += base.max(T::zero()).powf(T::c(l.exponent[c])).keep(base.gt(T::zero()));
             }
         }
-        super::finite_or_zero(v)
+        v.keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
     }
 
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        let mut lobes_total = T::zero();
+        for l in &self.lobes {
+            lobes_total += shape(l, wo).1;
         }
-        let mut w = Vec::with_capacity(MAX_LOBES_ON_STACK);
-        let mut shapes = Vec::with_capacity(MAX_LOBES_ON_STACK);
-        self.weights(wo, &mut w, &mut shapes);
-        let (i, _, _) = sample_discrete(&w, uc)?;
-        let wi = if i == 0 {
-            sample_cosine_hemisphere(u)
-        } else {
-            let s = &shapes[i - 1];
-            Frame::from_normal(s.axis).to_world(sample_cosine_power(u, s.exponent))
-        };
-        super::reflection_sample(self, wo, wi, mode)
+        let wd = self.diffuse_weight(lobes_total);
+        let target = uc * (wd + lobes_total);
+        // The diffuse lobe takes [0, wd), lobe j the next interval of its weight.
+        let mut wi = cosine_hemisphere(u);
+        let mut acc = wd;
+        for l in &self.lobes {
+            let (axis, w) = shape(l, wo);
+            let pick = target.ge(acc) & w.gt(T::zero());
+            wi = V3::select(pick, axis.from_basis(cosine_power(u, sampling_exponent(l))), wi);
+            acc += w;
+        }
+        reflection_sample(self, wo, wi, T::Mask::splat(true), mode)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let mut lobes_total = T::zero();
+        let mut p = T::zero();
+        for l in &self.lobes {
+            let (axis, w) = shape(l, wo);
+            lobes_total += w;
+            p += (w * cosine_power_density(axis.dot(wi).min(T::one()), sampling_exponent(l))).keep(w.gt(T::zero()));
         }
-        let mut w = Vec::with_capacity(MAX_LOBES_ON_STACK);
-        let mut shapes = Vec::with_capacity(MAX_LOBES_ON_STACK);
-        self.weights(wo, &mut w, &mut shapes);
-        let total: f64 = w.iter().sum();
-        let mut p = w[0] * cosine_hemisphere_pdf(wi.z);
-        for (wj, s) in w[1..].iter().zip(&shapes) {
-            if *wj > 0.0 {
-                p += wj * cosine_power_pdf(s.axis.dot(wi).min(1.0), s.exponent);
-            }
+        let wd = self.diffuse_weight(lobes_total);
+        let p = (wd * cosine_hemisphere_density(wi.z) + p) / (wd + lobes_total);
+        p.keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
+    }
+}
+
+/// Most lobes a description may have.
+pub const MAX_LOBES: usize = 64;
+
+const DIFFUSE: Param = nonneg_color("diffuse", "a Lambertian term").default(0.0);
+const COEFFICIENT: Param = Param::color("cx", "a coefficient", -1e3, 1e3, "");
+const LOBE_EXPONENT: Param = Param::color("exponent", "an exponent", 0.0, MAX_EXPONENT, "");
+
+/// `{"type":"lafortune","diffuse":..,"lobes":[{"cx":..,"cy":..,"cz":..,"exponent":..}, ...]}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LafortuneDesc {
+    #[serde(default)]
+    pub diffuse: Color,
+    pub lobes: Vec<LobeDesc>,
+}
+
+/// One lobe of a Lafortune model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LobeDesc {
+    pub cx: Color,
+    pub cy: Color,
+    pub cz: Color,
+    pub exponent: Color,
+}
+
+impl Description for LafortuneDesc {
+    type Model = Lafortune;
+    const INFO: ModelInfo = ModelInfo {
+        name: "lafortune",
+        summary: "Lafortune 1997: diffuse/pi + sum of (cx x x' + cy y y' + cz z z')^n lobes",
+        params: &[
+            DIFFUSE,
+            Param {
+                name: "lobes",
+                kind: Kind::List,
+                doc: "up to 64 of {cx, cy, cz: RGB in [-1000, 1000], exponent: RGB in [0, 1e6]}",
+            },
+        ],
+        example: r#"{"type":"lafortune","diffuse":0.2,"lobes":[{"cx":-1.0,"cy":-1.0,"cz":0.95,"exponent":20},{"cx":0.6,"cy":0.6,"cz":0.6,"exponent":5}]}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Lafortune, DescError> {
+        let lp = join(path, "lobes");
+        if self.lobes.len() > MAX_LOBES {
+            return Err(err(&lp, format!("at most {MAX_LOBES} lobes, got {}", self.lobes.len())));
         }
-        let p = p / total;
-        if p.is_finite() { p } else { 0.0 }
+        let mut lobes = Vec::with_capacity(self.lobes.len());
+        for (i, l) in self.lobes.iter().enumerate() {
+            let p = format!("{lp}[{i}]");
+            lobes.push(LafortuneLobe {
+                cx: COEFFICIENT.check_color(&join(&p, "cx"), &l.cx)?,
+                cy: COEFFICIENT.check_color(&join(&p, "cy"), &l.cy)?,
+                cz: COEFFICIENT.check_color(&join(&p, "cz"), &l.cz)?,
+                exponent: LOBE_EXPONENT.check_color(&join(&p, "exponent"), &l.exponent)?,
+            });
+        }
+        Ok(Lafortune { diffuse: DIFFUSE.check_color(&join(path, "diffuse"), &self.diffuse)?, lobes })
     }
 }

@@ -5,14 +5,19 @@
 //! `f` excludes the cosine factor. Reflection models are one-sided: they are zero unless both
 //! directions are above the surface. Transmissive models handle both sides of the interface.
 //!
-//! Each model provides `f`, `sample_f`, `pdf` and the hemispherical-directional reflectance
-//! `rho_hd` (analytic where a closed form exists, Monte Carlo otherwise); `rho_hh` follows.
+//! A model is written once, as an implementation of [`Model`] generic over the number type
+//! ([`crate::lanes::Real`]): `f64` for one pair at a time, f32 SIMD lanes for the batch path and
+//! the renderer. The scalar interface [`BxDF`] (f, sample_f, pdf in `Vec3` and `Rgb`) follows
+//! for every model. A model's file also holds its material description (the serde struct, its
+//! parameter ranges and catalogue entry, and the validation that builds the model); adding a
+//! model is that file plus its line in [`for_each_model!`].
 
 mod blinn_phong;
 mod dielectric;
 mod fresnel_blend;
 mod lafortune;
 mod lambertian;
+mod lobes;
 mod oren_nayar;
 mod phong;
 mod rough_dielectric;
@@ -21,20 +26,21 @@ mod specular_transmission;
 mod torrance_sparrow;
 mod ward;
 
-pub use blinn_phong::BlinnPhong;
-pub use dielectric::Dielectric;
-pub use fresnel_blend::FresnelBlend;
-pub use lafortune::{Lafortune, LafortuneLobe};
-pub use lambertian::Lambertian;
-pub use oren_nayar::OrenNayar;
-pub use phong::Phong;
-pub use rough_dielectric::RoughDielectric;
-pub use specular_reflection::SpecularReflection;
-pub use specular_transmission::SpecularTransmission;
-pub use torrance_sparrow::{Masking, TorranceSparrow};
-pub use ward::Ward;
+pub use blinn_phong::{BlinnPhong, BlinnPhongDesc};
+pub use dielectric::{Dielectric, DielectricDesc};
+pub use fresnel_blend::{FresnelBlend, FresnelBlendDesc};
+pub use lafortune::{Lafortune, LafortuneDesc, LafortuneLobe, LobeDesc};
+pub use lambertian::{Lambertian, LambertianDesc};
+pub use oren_nayar::{OrenNayar, OrenNayarDesc};
+pub use phong::{Phong, PhongDesc};
+pub use rough_dielectric::{RoughDielectric, RoughDielectricDesc};
+pub use specular_reflection::{SpecularReflection, SpecularReflectionDesc};
+pub use specular_transmission::{SpecularTransmission, SpecularTransmissionDesc};
+pub use torrance_sparrow::{Masking, MaskingDesc, MicrofacetDesc, TorranceSparrow};
+pub use ward::{Ward, WardDesc};
 
 use crate::geometry::{Vec2, Vec3};
+use crate::lanes::{C3, Mask, Real, V3};
 use crate::sampling::{UNIFORM_HEMISPHERE_PDF, sample_uniform_hemisphere};
 use crate::spectrum::Rgb;
 use bitflags::bitflags;
@@ -79,6 +85,13 @@ impl BxdfFlags {
         }
         v.join("+")
     }
+    /// The flags of one sampled lobe of a model with these flags: its side, and specular or the
+    /// model's non-delta kinds.
+    pub fn of_sample(self, specular: bool, transmission: bool) -> BxdfFlags {
+        let side = if transmission { BxdfFlags::TRANSMISSION } else { BxdfFlags::REFLECTION };
+        let kind = if specular { BxdfFlags::SPECULAR } else { self & (BxdfFlags::DIFFUSE | BxdfFlags::GLOSSY) };
+        side | kind
+    }
 }
 
 /// What is transported along the path: radiance (from lights to the camera, the default of pbrt
@@ -91,7 +104,7 @@ pub enum TransportMode {
     Importance,
 }
 
-/// A sampled incident direction.
+/// A sampled incident direction (one pair, f64).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BsdfSample {
     pub wi: Vec3,
@@ -118,6 +131,99 @@ impl BsdfSample {
     }
 }
 
+/// Samples of incident directions at one level: lane by lane, the direction, f, the density,
+/// and which lanes have a sample and of which kind.
+#[derive(Clone, Copy, Debug)]
+pub struct Sampled<T: Real> {
+    pub wi: V3<T>,
+    /// f(wo, wi) without the cosine; for a delta lobe, the coefficient of the delta.
+    pub f: C3<T>,
+    /// Solid-angle density; for a delta lobe, the discrete probability of the lobe.
+    pub pdf: T,
+    /// eta_i / eta_o across the interface, 1 for reflection.
+    pub eta: T,
+    /// The lanes with a sample; in the others every field is 0.
+    pub valid: T::Mask,
+    /// The lanes whose sample is a delta lobe.
+    pub specular: T::Mask,
+    /// The lanes whose sample crosses the surface.
+    pub transmission: T::Mask,
+}
+
+impl<T: Real> Sampled<T> {
+    /// No sample in any lane.
+    #[inline(always)]
+    pub fn none() -> Sampled<T> {
+        let no = T::Mask::splat(false);
+        Sampled {
+            wi: V3::c(0.0, 0.0, 0.0),
+            f: C3::zero(),
+            pdf: T::zero(),
+            eta: T::one(),
+            valid: no,
+            specular: no,
+            transmission: no,
+        }
+    }
+
+    /// The lanes `valid` that also have a positive finite density and finite values, every
+    /// field zeroed elsewhere: what every model's `sample` returns.
+    #[inline(always)]
+    pub fn checked(self) -> Sampled<T> {
+        let valid = self.valid
+            & self.pdf.gt(T::zero())
+            & self.pdf.is_finite()
+            & self.f.is_finite()
+            & self.wi.is_finite()
+            & self.eta.is_finite();
+        Sampled {
+            wi: V3::select(valid, self.wi, V3::c(0.0, 0.0, 0.0)),
+            f: self.f.keep(valid),
+            pdf: self.pdf.keep(valid),
+            eta: T::select(valid, self.eta, T::one()),
+            valid,
+            specular: self.specular & valid,
+            transmission: self.transmission & valid,
+        }
+    }
+
+    /// `a` in the lanes `m`, else `b`.
+    #[inline(always)]
+    pub fn select(m: T::Mask, a: Sampled<T>, b: Sampled<T>) -> Sampled<T> {
+        let pick = |x: T::Mask, y: T::Mask| T::Mask::select_mask(m, x, y);
+        Sampled {
+            wi: V3::select(m, a.wi, b.wi),
+            f: C3::select(m, a.f, b.f),
+            pdf: T::select(m, a.pdf, b.pdf),
+            eta: T::select(m, a.eta, b.eta),
+            valid: pick(a.valid, b.valid),
+            specular: pick(a.specular, b.specular),
+            transmission: pick(a.transmission, b.transmission),
+        }
+    }
+
+    /// The Monte Carlo weight f |cos theta_i| / pdf (0 in the lanes without a sample).
+    #[inline(always)]
+    pub fn weight(&self) -> C3<T> {
+        (self.f * (self.wi.z.abs() / self.pdf)).keep(self.valid)
+    }
+
+    /// Lane `i` as a scalar sample, with the sampled lobe's flags derived from `flags`, the
+    /// flags of the model that was sampled.
+    pub fn lane(&self, i: usize, flags: BxdfFlags) -> Option<BsdfSample> {
+        if !self.valid.lane(i) {
+            return None;
+        }
+        Some(BsdfSample {
+            wi: self.wi.lane(i),
+            f: self.f.lane(i),
+            pdf: self.pdf.lane(i),
+            flags: flags.of_sample(self.specular.lane(i), self.transmission.lane(i)),
+            eta: self.eta.lane(i),
+        })
+    }
+}
+
 /// How a model behaves when its arguments are exchanged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Reciprocity {
@@ -131,18 +237,22 @@ pub enum Reciprocity {
     NotReciprocal(&'static str),
 }
 
-/// The common interface of every reflection model.
-pub trait BxDF {
+/// A reflection model, written once over the number type `T`: `f64` scalars or f32 lanes.
+///
+/// Directions are unit vectors in the local frame (callers normalise). Every method returns
+/// finite, non-negative values for any input, zero where the model does not scatter.
+pub trait Model {
     /// The lobes the model has.
     fn flags(&self) -> BxdfFlags;
-    /// The BSDF value f(wo, wi), excluding the cosine; zero for delta lobes.
-    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb;
-    /// Sample wi given wo from canonical samples: `uc` picks a lobe, `u` the direction.
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample>;
-    /// Solid-angle density with which `sample_f` produces wi given wo (0 for delta lobes).
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64;
+    /// f(wo, wi), excluding the cosine; zero for delta lobes.
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T>;
+    /// Solid-angle density with which `sample` produces wi given wo (0 for delta lobes).
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T;
+    /// Sample wi given wo from canonical samples in [0, 1): `uc` picks a lobe, `u` the
+    /// direction.
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T>;
     /// Hemispherical-directional reflectance rho(wo) = ∫ f(wo, wi) |cos theta_i| dwi over every
-    /// direction the model scatters to.
+    /// direction the model scatters to (Monte Carlo unless the model has a closed form).
     fn rho_hd(&self, wo: Vec3, mode: TransportMode) -> Rgb {
         rho_hd_monte_carlo(self, wo, mode, 4096)
     }
@@ -153,6 +263,32 @@ pub trait BxDF {
     }
     fn reciprocity(&self) -> Reciprocity {
         Reciprocity::Reciprocal
+    }
+}
+
+/// The scalar interface of every model, in `Vec3` and `Rgb` (pbrt's BxDF): the f64 level of
+/// [`Model`], whose `flags`, `rho_hd`, `rho_hh` and `reciprocity` it shares.
+pub trait BxDF: Model {
+    /// The BSDF value f(wo, wi), excluding the cosine; zero for delta lobes.
+    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb;
+    /// Sample wi given wo from canonical samples: `uc` picks a lobe, `u` the direction.
+    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample>;
+    /// Solid-angle density with which `sample_f` produces wi given wo (0 for delta lobes).
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64;
+}
+
+impl<M: Model + ?Sized> BxDF for M {
+    #[inline]
+    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
+        self.eval::<f64>(wo.into(), wi.into(), mode).into()
+    }
+    #[inline]
+    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+        self.sample::<f64>(wo.into(), uc, [u.x, u.y], mode).lane(0, self.flags())
+    }
+    #[inline]
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        self.density::<f64>(wo.into(), wi.into())
     }
 }
 
@@ -177,8 +313,8 @@ fn stratified_samples(n: usize, seed: u64) -> impl Iterator<Item = (f64, Vec2)> 
     })
 }
 
-/// rho(wo) by importance sampling with the model's own `sample_f` (pbrt's estimator).
-pub fn rho_hd_monte_carlo<B: BxDF + ?Sized>(b: &B, wo: Vec3, mode: TransportMode, n: usize) -> Rgb {
+/// rho(wo) by importance sampling with the model's own `sample` (pbrt's estimator).
+pub fn rho_hd_monte_carlo<B: Model + ?Sized>(b: &B, wo: Vec3, mode: TransportMode, n: usize) -> Rgb {
     let mut sum = Rgb::ZERO;
     let mut count = 0usize;
     for (uc, u) in stratified_samples(n, 1) {
@@ -193,8 +329,8 @@ pub fn rho_hd_monte_carlo<B: BxDF + ?Sized>(b: &B, wo: Vec3, mode: TransportMode
     sum / count.max(1) as f64
 }
 
-/// rho_hh with wo uniform on the upper hemisphere and wi from `sample_f`.
-pub fn rho_hh_monte_carlo<B: BxDF + ?Sized>(b: &B, mode: TransportMode, n_wo: usize, n_wi: usize) -> Rgb {
+/// rho_hh with wo uniform on the upper hemisphere and wi from `sample`.
+pub fn rho_hh_monte_carlo<B: Model + ?Sized>(b: &B, mode: TransportMode, n_wo: usize, n_wi: usize) -> Rgb {
     let mut sum = Rgb::ZERO;
     let mut count = 0usize;
     for (_, u) in stratified_samples(n_wo, 2) {
@@ -211,91 +347,108 @@ pub fn rho_hh_monte_carlo<B: BxDF + ?Sized>(b: &B, mode: TransportMode, n_wo: us
     sum / count.max(1) as f64
 }
 
-/// Replace non-finite channels by zero: the limit value at the singular configurations (exactly
-/// grazing directions, degenerate half vectors) that the models' formulas reach.
-#[inline]
-pub(crate) fn finite_or_zero(c: Rgb) -> Rgb {
-    c.map(|v| if v.is_finite() { v } else { 0.0 })
-}
-
-/// The sample of a reflection model whose lobes are combined in `pdf`: wi must be above the
-/// surface and have a positive density; f and pdf come from the model itself, so that they agree
-/// with `f` and `pdf` by construction.
-#[inline]
-pub(crate) fn reflection_sample<B: BxDF + ?Sized>(
-    b: &B,
-    wo: Vec3,
-    wi: Vec3,
-    mode: TransportMode,
-) -> Option<BsdfSample> {
-    if wi.z <= 0.0 {
-        return None;
-    }
-    let pdf = b.pdf(wo, wi);
-    if !(pdf > 0.0) {
-        return None;
-    }
-    Some(BsdfSample { wi, f: b.f(wo, wi, mode), pdf, flags: b.flags(), eta: 1.0 })
-}
-
-/// Any reflection model of brdfkit.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Bxdf {
-    Lambertian(Lambertian),
-    OrenNayar(OrenNayar),
-    Phong(Phong),
-    BlinnPhong(BlinnPhong),
-    SpecularReflection(SpecularReflection),
-    SpecularTransmission(SpecularTransmission),
-    Dielectric(Dielectric),
-    TorranceSparrow(TorranceSparrow),
-    RoughDielectric(RoughDielectric),
-    FresnelBlend(FresnelBlend),
-    Lafortune(Lafortune),
-    Ward(Ward),
-    Measured(crate::measured::Measured),
-}
-
-macro_rules! dispatch {
-    ($self:ident, $b:ident => $e:expr) => {
-        match $self {
-            Bxdf::Lambertian($b) => $e,
-            Bxdf::OrenNayar($b) => $e,
-            Bxdf::Phong($b) => $e,
-            Bxdf::BlinnPhong($b) => $e,
-            Bxdf::SpecularReflection($b) => $e,
-            Bxdf::SpecularTransmission($b) => $e,
-            Bxdf::Dielectric($b) => $e,
-            Bxdf::TorranceSparrow($b) => $e,
-            Bxdf::RoughDielectric($b) => $e,
-            Bxdf::FresnelBlend($b) => $e,
-            Bxdf::Lafortune($b) => $e,
-            Bxdf::Ward($b) => $e,
-            Bxdf::Measured($b) => $e,
+/// Every model of the material description: the `Bxdf` variant, the model's type, its
+/// description type (with `crate::catalog::Description`) and the name of its `type` field.
+/// This list is the one place a model is registered; `callback!` receives it.
+macro_rules! for_each_model {
+    ($callback:ident) => {
+        $callback! {
+            Lambertian($crate::bxdf::Lambertian, $crate::bxdf::LambertianDesc) = "lambertian",
+            OrenNayar($crate::bxdf::OrenNayar, $crate::bxdf::OrenNayarDesc) = "oren-nayar",
+            Phong($crate::bxdf::Phong, $crate::bxdf::PhongDesc) = "phong",
+            BlinnPhong($crate::bxdf::BlinnPhong, $crate::bxdf::BlinnPhongDesc) = "blinn-phong",
+            TorranceSparrow($crate::bxdf::TorranceSparrow, $crate::bxdf::MicrofacetDesc) = "microfacet",
+            SpecularReflection($crate::bxdf::SpecularReflection, $crate::bxdf::SpecularReflectionDesc) = "specular-reflection",
+            SpecularTransmission($crate::bxdf::SpecularTransmission, $crate::bxdf::SpecularTransmissionDesc) = "specular-transmission",
+            Dielectric($crate::bxdf::Dielectric, $crate::bxdf::DielectricDesc) = "dielectric",
+            RoughDielectric($crate::bxdf::RoughDielectric, $crate::bxdf::RoughDielectricDesc) = "rough-dielectric",
+            FresnelBlend($crate::bxdf::FresnelBlend, $crate::bxdf::FresnelBlendDesc) = "fresnel-blend",
+            Lafortune($crate::bxdf::Lafortune, $crate::bxdf::LafortuneDesc) = "lafortune",
+            Ward($crate::bxdf::Ward, $crate::bxdf::WardDesc) = "ward",
+            Measured($crate::measured::Measured, $crate::measured::MeasuredDesc) = "measured",
         }
     };
 }
+pub(crate) use for_each_model;
+
+/// Work generic over the model, run by [`Bxdf::visit`] with the concrete model type, so that a
+/// loop over many pairs is compiled for one model (its parameters hoisted out of the loop).
+pub trait ModelVisitor {
+    type Output;
+    fn visit<M: Model>(self, m: &M) -> Self::Output;
+}
+
+macro_rules! bxdf_enum {
+    ($($variant:ident($model:ty, $desc:ty) = $name:literal),* $(,)?) => {
+        /// Any reflection model of brdfkit.
+        #[derive(Clone, Debug, PartialEq)]
+        pub enum Bxdf {
+            $($variant($model)),*
+        }
+
+        impl Bxdf {
+            /// The model's name as the material description spells it.
+            pub fn model_name(&self) -> &'static str {
+                match self {
+                    $(Bxdf::$variant(_) => $name),*
+                }
+            }
+
+            /// Run `v` with the concrete model.
+            #[inline(always)]
+            pub fn visit<V: ModelVisitor>(&self, v: V) -> V::Output {
+                match self {
+                    $(Bxdf::$variant(m) => v.visit(m)),*
+                }
+            }
+        }
+
+        impl Model for Bxdf {
+            #[inline]
+            fn flags(&self) -> BxdfFlags {
+                match self {
+                    $(Bxdf::$variant(m) => m.flags()),*
+                }
+            }
+            #[inline(always)]
+            fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
+                match self {
+                    $(Bxdf::$variant(m) => m.eval(wo, wi, mode)),*
+                }
+            }
+            #[inline(always)]
+            fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+                match self {
+                    $(Bxdf::$variant(m) => m.density(wo, wi)),*
+                }
+            }
+            #[inline(always)]
+            fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+                match self {
+                    $(Bxdf::$variant(m) => m.sample(wo, uc, u, mode)),*
+                }
+            }
+            fn rho_hd(&self, wo: Vec3, mode: TransportMode) -> Rgb {
+                match self {
+                    $(Bxdf::$variant(m) => m.rho_hd(wo, mode)),*
+                }
+            }
+            fn rho_hh(&self, mode: TransportMode) -> Rgb {
+                match self {
+                    $(Bxdf::$variant(m) => m.rho_hh(mode)),*
+                }
+            }
+            fn reciprocity(&self) -> Reciprocity {
+                match self {
+                    $(Bxdf::$variant(m) => m.reciprocity()),*
+                }
+            }
+        }
+    };
+}
+for_each_model!(bxdf_enum);
 
 impl Bxdf {
-    /// The model's name as the material description spells it.
-    pub fn model_name(&self) -> &'static str {
-        match self {
-            Bxdf::Lambertian(_) => "lambertian",
-            Bxdf::OrenNayar(_) => "oren-nayar",
-            Bxdf::Phong(_) => "phong",
-            Bxdf::BlinnPhong(_) => "blinn-phong",
-            Bxdf::SpecularReflection(_) => "specular-reflection",
-            Bxdf::SpecularTransmission(_) => "specular-transmission",
-            Bxdf::Dielectric(_) => "dielectric",
-            Bxdf::TorranceSparrow(_) => "microfacet",
-            Bxdf::RoughDielectric(_) => "rough-dielectric",
-            Bxdf::FresnelBlend(_) => "fresnel-blend",
-            Bxdf::Lafortune(_) => "lafortune",
-            Bxdf::Ward(_) => "ward",
-            Bxdf::Measured(_) => "measured",
-        }
-    }
-
     /// The ambient coefficient used by classic local shading (Phong and Blinn-Phong), else 0.
     pub fn ambient(&self) -> Rgb {
         match self {
@@ -306,30 +459,57 @@ impl Bxdf {
     }
 }
 
-impl BxDF for Bxdf {
-    #[inline]
-    fn flags(&self) -> BxdfFlags {
-        dispatch!(self, b => b.flags())
+pub(crate) use lobes::{TwoLobes, diffuse_or_glossy, reflection_sample, two_lobe_density};
+
+/// Lanes evaluated one at a time through scalar functions, for models whose lookups do not
+/// vectorise (the kd-tree of irregular measurements).
+pub(crate) mod per_lane {
+    use super::{BsdfSample, Sampled};
+    use crate::geometry::{Vec2, Vec3};
+    use crate::lanes::{C3, Mask, Real, V3};
+    use crate::spectrum::Rgb;
+
+    /// Most lanes of any level.
+    const MAX: usize = 16;
+
+    #[inline(always)]
+    pub(crate) fn eval<T: Real>(wo: V3<T>, wi: V3<T>, f: impl Fn(Vec3, Vec3) -> Rgb) -> C3<T> {
+        let mut v = [[0.0; 3]; MAX];
+        for (i, slot) in v.iter_mut().enumerate().take(T::LANES) {
+            *slot = f(wo.lane(i), wi.lane(i)).0;
+        }
+        C3([0, 1, 2].map(|c| T::from_fn(|i| v[i][c])))
     }
-    #[inline]
-    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
-        dispatch!(self, b => b.f(wo, wi, mode))
+
+    #[inline(always)]
+    pub(crate) fn density<T: Real>(wo: V3<T>, wi: V3<T>, f: impl Fn(Vec3, Vec3) -> f64) -> T {
+        T::from_fn(|i| f(wo.lane(i), wi.lane(i)))
     }
-    #[inline]
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        dispatch!(self, b => b.sample_f(wo, uc, u, mode))
-    }
-    #[inline]
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        dispatch!(self, b => b.pdf(wo, wi))
-    }
-    fn rho_hd(&self, wo: Vec3, mode: TransportMode) -> Rgb {
-        dispatch!(self, b => b.rho_hd(wo, mode))
-    }
-    fn rho_hh(&self, mode: TransportMode) -> Rgb {
-        dispatch!(self, b => b.rho_hh(mode))
-    }
-    fn reciprocity(&self) -> Reciprocity {
-        dispatch!(self, b => b.reciprocity())
+
+    #[inline(always)]
+    pub(crate) fn sample<T: Real>(
+        wo: V3<T>,
+        uc: T,
+        u: [T; 2],
+        f: impl Fn(Vec3, f64, Vec2) -> Option<BsdfSample>,
+    ) -> Sampled<T> {
+        let mut s: [Option<BsdfSample>; MAX] = [None; MAX];
+        for (i, slot) in s.iter_mut().enumerate().take(T::LANES) {
+            *slot = f(wo.lane(i), uc.lane(i), Vec2::new(u[0].lane(i), u[1].lane(i)));
+        }
+        let get = |i: usize, g: &dyn Fn(&BsdfSample) -> f64| s[i].as_ref().map(g).unwrap_or(0.0);
+        let valid = T::from_fn(|i| if s[i].is_some() { 1.0 } else { 0.0 }).gt(T::zero());
+        let specular = T::from_fn(|i| get(i, &|b| if b.is_specular() { 1.0 } else { 0.0 })).gt(T::zero());
+        let transmission = T::from_fn(|i| get(i, &|b| if b.is_transmission() { 1.0 } else { 0.0 })).gt(T::zero());
+        Sampled {
+            wi: V3::new(T::from_fn(|i| get(i, &|b| b.wi.x)), T::from_fn(|i| get(i, &|b| b.wi.y)), T::from_fn(|i| get(i, &|b| b.wi.z))),
+            f: C3([0, 1, 2].map(|c| T::from_fn(|i| get(i, &|b| b.f[c])))),
+            pdf: T::from_fn(|i| get(i, &|b| b.pdf)),
+            eta: T::from_fn(|i| s[i].map(|b| b.eta).unwrap_or(1.0)),
+            valid: valid & T::Mask::splat(true),
+            specular,
+            transmission,
+        }
+        .checked()
     }
 }

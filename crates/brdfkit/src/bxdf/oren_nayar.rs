@@ -1,14 +1,20 @@
-//! Oren-Nayar rough diffuse reflection.
+//! Oren-Nayar rough diffuse reflection (`"oren-nayar"`).
 //!
 //! Parameters:
-//! - `reflectance` (RGB, 0..1): the albedo R of the facets.
+//! - `reflectance` (RGB, 0..1): the albedo R of the facets;
 //! - `sigma` (degrees, 0..90): standard deviation of the facet slope angle.
+//!
+//! Sampling: cosine-weighted.
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::geometry::{Vec2, Vec3};
+use super::{BxdfFlags, Model, Sampled, TransportMode, reflection_sample};
+use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
+use crate::lanes::{C3, Mask, Real, V3};
+use crate::material::{Color, DescError, join};
 use crate::math::FRAC_1_PI;
-use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
+use crate::sampling::{cosine_hemisphere, cosine_hemisphere_density};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Oren & Nayar 1994, "Generalization of Lambert's reflectance model" (qualitative model):
 /// f = R/pi (A + B max(0, cos(phi_i - phi_o)) sin(alpha) tan(beta)), alpha = max(theta_i, theta_o),
@@ -30,36 +36,65 @@ impl OrenNayar {
     }
 }
 
-impl BxDF for OrenNayar {
+impl Model for OrenNayar {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
         let sin_i = (wi.x * wi.x + wi.y * wi.y).sqrt();
         let sin_o = (wo.x * wo.x + wo.y * wo.y).sqrt();
-        // cos(phi_i - phi_o) = (wi_xy . wo_xy) / (sin_i sin_o).
-        let max_cos = if sin_i > 1e-12 && sin_o > 1e-12 {
-            ((wi.x * wo.x + wi.y * wo.y) / (sin_i * sin_o)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        // cos(phi_i - phi_o) = (wi_xy . wo_xy) / (sin_i sin_o), 0 where an azimuth is undefined.
+        let tiny = T::c(1e-12);
+        let max_cos = ((wi.x * wo.x + wi.y * wo.y) / (sin_i * sin_o))
+            .clamp(T::zero(), T::one())
+            .keep(sin_i.gt(tiny) & sin_o.gt(tiny));
         // alpha is the larger angle (smaller cosine), beta the smaller.
-        let (sin_alpha, tan_beta) = if wi.z > wo.z { (sin_o, sin_i / wi.z) } else { (sin_i, sin_o / wo.z) };
-        self.reflectance * (FRAC_1_PI * (self.a + self.b * max_cos * sin_alpha * tan_beta))
+        let i_higher = wi.z.gt(wo.z);
+        let sin_alpha = T::select(i_higher, sin_o, sin_i);
+        let tan_beta = T::select(i_higher, sin_i / wi.z, sin_o / wo.z);
+        let s = T::c(self.b) * max_cos * sin_alpha * tan_beta + T::c(self.a);
+        C3::c(self.reflectance * FRAC_1_PI)
+            .scale(s)
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
     }
 
-    fn sample_f(&self, wo: Vec3, _uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        super::reflection_sample(self, wo, sample_cosine_hemisphere(u), mode)
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, _uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        reflection_sample(self, wo, cosine_hemisphere(u), T::Mask::splat(true), mode)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z > 0.0 && wi.z > 0.0 { cosine_hemisphere_pdf(wi.z) } else { 0.0 }
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        cosine_hemisphere_density(wi.z).keep(wo.z.gt(T::zero()))
+    }
+}
+
+const REFLECTANCE: Param = nonneg_color("reflectance", "the facets' albedo R");
+const SIGMA: Param = Param::number("sigma", "an angle in degrees", 0.0, 90.0, "facet slope standard deviation, degrees");
+
+/// `{"type":"oren-nayar","reflectance":[..],"sigma":DEGREES}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrenNayarDesc {
+    pub reflectance: Color,
+    /// Facet slope standard deviation, in degrees.
+    pub sigma: f64,
+}
+
+impl Description for OrenNayarDesc {
+    type Model = OrenNayar;
+    const INFO: ModelInfo = ModelInfo {
+        name: "oren-nayar",
+        summary: "Oren-Nayar 1994 rough diffuse (A, B approximation)",
+        params: &[REFLECTANCE, SIGMA],
+        example: r#"{"type":"oren-nayar","reflectance":0.8,"sigma":20}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<OrenNayar, DescError> {
+        let sigma = SIGMA.check(&join(path, "sigma"), self.sigma)?;
+        Ok(OrenNayar::new(REFLECTANCE.check_color(&join(path, "reflectance"), &self.reflectance)?, sigma))
     }
 }

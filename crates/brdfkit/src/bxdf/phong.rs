@@ -1,4 +1,4 @@
-//! Phong reflection as a BRDF, with the classic local-shading ambient term.
+//! Phong reflection as a BRDF, with the classic local-shading ambient term (`"phong"`).
 //!
 //! Parameters:
 //! - `diffuse` kd (RGB), `specular` ks (RGB);
@@ -10,11 +10,15 @@
 //! Sampling: a cosine-weighted diffuse lobe and a cos^n lobe about the mirror direction of wo,
 //! picked in proportion to their estimated albedos.
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::geometry::{Frame, Vec2, Vec3, reflect_z};
+use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
+use crate::catalog::{Description, Kind, ModelInfo, Param, exponent, nonneg_color};
+use crate::lanes::{C3, Mask, Real, V3};
+use crate::material::{Color, DescError, join};
 use crate::math::{FRAC_1_PI, INV_2PI, PI};
-use crate::sampling::{cosine_hemisphere_pdf, cosine_power_pdf, sample_cosine_hemisphere, sample_cosine_power};
+use crate::sampling::{cosine_power, cosine_power_density};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Phong 1975, "Illumination for computer generated pictures", read as a BRDF:
 /// f = kd/pi + ks max(0, r.wo)^n, with r the mirror of wi about the normal.
@@ -33,47 +37,124 @@ impl Phong {
         if self.normalized { (self.exponent + 2.0) * INV_2PI } else { 1.0 }
     }
 
-    /// Probability of sampling the diffuse lobe.
+}
+
+impl TwoLobes for Phong {
     fn diffuse_probability(&self) -> f64 {
-        let d = self.diffuse.luminance().max(0.0);
-        // The cos-weighted integral of the specular lobe at normal incidence is
-        // 2 pi / (n + 2) times its scale.
+        // The cos-weighted integral of the specular lobe at normal incidence is 2 pi / (n + 2)
+        // times its scale.
         let s = self.specular.luminance().max(0.0) * self.specular_scale() * 2.0 * PI / (self.exponent + 2.0);
-        if d + s > 0.0 { d / (d + s) } else { 1.0 }
+        diffuse_share(self.diffuse, s)
+    }
+    #[inline(always)]
+    fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask) {
+        (mirror_z(wo).from_basis(cosine_power(u, self.exponent)), T::Mask::splat(true))
     }
 }
 
-impl BxDF for Phong {
+/// The probability of picking a diffuse lobe of albedo `diffuse` against a glossy lobe of
+/// estimated albedo `glossy` (their luminances; 1 when both vanish).
+pub(crate) fn diffuse_share(diffuse: Rgb, glossy: f64) -> f64 {
+    let d = diffuse.luminance().max(0.0);
+    if d + glossy > 0.0 { d / (d + glossy) } else { 1.0 }
+}
+
+/// The mirror of `w` about the normal.
+#[inline(always)]
+fn mirror_z<T: Real>(w: V3<T>) -> V3<T> {
+    V3::new(-w.x, -w.y, w.z)
+}
+
+impl Model for Phong {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let c = reflect_z(wi).dot(wo);
-        let spec = if c > 0.0 { c.min(1.0).powf(self.exponent) * self.specular_scale() } else { 0.0 };
-        self.diffuse * FRAC_1_PI + self.specular * spec
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        let c = mirror_z(wi).dot(wo);
+        let spec = c.min(T::one()).max(T::zero()).powf(T::c(self.exponent)).keep(c.gt(T::zero()))
+            * T::c(self.specular_scale());
+        (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
     }
 
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = if uc < self.diffuse_probability() {
-            sample_cosine_hemisphere(u)
-        } else {
-            Frame::from_normal(reflect_z(wo)).to_world(sample_cosine_power(u, self.exponent))
-        };
-        super::reflection_sample(self, wo, wi, mode)
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        diffuse_or_glossy(self, wo, uc, u, mode)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let pd = self.diffuse_probability();
-        pd * cosine_hemisphere_pdf(wi.z) + (1.0 - pd) * cosine_power_pdf(reflect_z(wo).dot(wi).min(1.0), self.exponent)
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let glossy = cosine_power_density(mirror_z(wo).dot(wi).min(T::one()), self.exponent);
+        two_lobe_density(self.diffuse_probability(), wi.z, glossy)
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Description (shared with Blinn-Phong)
+
+pub(crate) const DIFFUSE: Param = nonneg_color("diffuse", "kd").default(0.0);
+pub(crate) const SPECULAR: Param = nonneg_color("specular", "ks");
+pub(crate) const EXPONENT: Param = exponent("exponent", "n, the highlight's sharpness");
+pub(crate) const AMBIENT: Param = nonneg_color("ambient", "ka, used only by local shading").default(0.0);
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+fn is_black(c: &Color) -> bool {
+    c.0.is_black()
+}
+
+/// Phong and Blinn-Phong: `diffuse`, `specular`, `exponent`, `normalized`, `ambient`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhongDesc {
+    #[serde(default)]
+    pub diffuse: Color,
+    pub specular: Color,
+    pub exponent: f64,
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub normalized: bool,
+    #[serde(default, skip_serializing_if = "is_black")]
+    pub ambient: Color,
+}
+
+/// The validated fields of a Phong-like description: (kd, ks, n, normalized, ka).
+pub(crate) fn phong_fields(d: &PhongDesc, path: &str) -> Result<(Rgb, Rgb, f64, bool, Rgb), DescError> {
+    Ok((
+        DIFFUSE.check_color(&join(path, "diffuse"), &d.diffuse)?,
+        SPECULAR.check_color(&join(path, "specular"), &d.specular)?,
+        EXPONENT.check(&join(path, "exponent"), d.exponent)?,
+        d.normalized,
+        AMBIENT.check_color(&join(path, "ambient"), &d.ambient)?,
+    ))
+}
+
+impl Description for PhongDesc {
+    type Model = Phong;
+    const INFO: ModelInfo = ModelInfo {
+        name: "phong",
+        summary: "Phong 1975 as a BRDF: kd/pi + ks (r.v)^n, r the mirror of wi",
+        params: &[
+            DIFFUSE,
+            SPECULAR,
+            EXPONENT,
+            Param {
+                name: "normalized",
+                kind: Kind::Bool { default: false },
+                doc: "scale the lobe by (n+2)/(2 pi)",
+            },
+            AMBIENT,
+        ],
+        example: r#"{"type":"phong","diffuse":[0.5,0.2,0.1],"specular":0.3,"exponent":40,"normalized":true}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Phong, DescError> {
+        let (diffuse, specular, exponent, normalized, ambient) = phong_fields(self, path)?;
+        Ok(Phong { diffuse, specular, exponent, normalized, ambient })
     }
 }

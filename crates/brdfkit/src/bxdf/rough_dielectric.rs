@@ -1,18 +1,23 @@
-//! A rough dielectric interface: microfacet reflection and refraction.
+//! A rough dielectric interface: microfacet reflection and refraction (`"rough-dielectric"`).
 //!
 //! Parameters:
 //! - `eta` (> 0): index of refraction inside / outside;
 //! - `distribution`: Beckmann or GGX (a Smith masking function is required);
-//! - `masking`: `Smith` (default) or `SmithCorrelated`.
+//! - `masking`: `smith` (default) or `smith-correlated`.
 //!
 //! Sampling: a visible normal wm for wo, then reflection with probability F(wo.wm) and refraction
 //! otherwise (Walter et al. 2007; Heitz & d'Eon 2014).
 
-use super::{BsdfSample, BxDF, BxdfFlags, Dielectric, Masking, Reciprocity, TransportMode};
+use super::specular_transmission::{ETA, radiance_scale};
+use super::torrance_sparrow::{MASKING, masking_of};
+use super::{BxdfFlags, Dielectric, Masking, MaskingDesc, Model, Reciprocity, Sampled, TransportMode};
+use crate::catalog::{Description, ModelInfo, Param};
 use crate::fresnel::fr_dielectric;
-use crate::geometry::{Vec2, Vec3, reflect, refract};
-use crate::microfacet::MicrofacetDistribution;
-use crate::spectrum::Rgb;
+use crate::lanes::{C3, Mask, Real, V3};
+use crate::material::{DescError, Eta, err, join};
+use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Walter, Marschner, Li & Torrance 2007, "Microfacet models for refraction through rough
 /// surfaces": reflection F D G / (4 |cos_o cos_i|); transmission
@@ -25,43 +30,37 @@ pub struct RoughDielectric {
     pub masking: Masking,
 }
 
+/// The generalised half vector of a pair: wm (upper hemisphere), eta_rel (1 for reflection),
+/// the reflection lanes, and the lanes that some facet produces.
+struct Half<T: Real> {
+    wm: V3<T>,
+    etap: T,
+    reflect: T::Mask,
+    valid: T::Mask,
+}
+
 impl RoughDielectric {
-    fn g(&self, wo: Vec3, wi: Vec3) -> f64 {
+    #[inline(always)]
+    fn g<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         match self.masking {
-            Masking::SmithCorrelated => 1.0 / (1.0 + self.distribution.lambda(wo) + self.distribution.lambda(wi)),
+            Masking::SmithCorrelated => (T::one() + self.distribution.lambda(wo) + self.distribution.lambda(wi)).recip(),
             _ => self.distribution.g1(wo) * self.distribution.g1(wi),
         }
     }
 
-    /// The half vector of a pair, in the upper hemisphere, with eta_rel (1 for reflection);
-    /// `None` for configurations that no facet produces.
-    fn half_vector(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f64, bool)> {
+    #[inline(always)]
+    fn half_vector<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> Half<T> {
         let (co, ci) = (wo.z, wi.z);
-        if co == 0.0 || ci == 0.0 {
-            return None;
-        }
-        let reflect = co * ci > 0.0;
-        let etap = if reflect {
-            1.0
-        } else if co > 0.0 {
-            self.eta
-        } else {
-            1.0 / self.eta
-        };
-        let wm = wi * etap + wo;
-        let len2 = wm.length_squared();
-        if !(len2 > 0.0) || !len2.is_finite() {
-            return None;
-        }
-        let mut wm = wm / len2.sqrt();
-        if wm.z < 0.0 {
-            wm = -wm;
-        }
+        let reflect = (co * ci).gt(T::zero());
+        let etap = T::select(reflect, T::one(), T::select(co.gt(T::zero()), T::c(self.eta), T::c(1.0 / self.eta)));
+        let h = wi * etap + wo;
+        let len2 = h.length_squared();
+        let wm = h * len2.sqrt().recip();
+        let wm = V3::select(wm.z.lt(T::zero()), -wm, wm);
         // Facets seen from their back side contribute nothing.
-        if wm.dot(wi) * ci < 0.0 || wm.dot(wo) * co < 0.0 {
-            return None;
-        }
-        Some((wm, etap, reflect))
+        let front = (wm.dot(wi) * ci).ge(T::zero()) & (wm.dot(wo) * co).ge(T::zero());
+        let valid = !co.eq(T::zero()) & !ci.eq(T::zero()) & len2.gt(T::zero()) & len2.is_finite() & front;
+        Half { wm, etap, reflect, valid }
     }
 
     fn smooth(&self) -> Dielectric {
@@ -69,7 +68,7 @@ impl RoughDielectric {
     }
 }
 
-impl BxDF for RoughDielectric {
+impl Model for RoughDielectric {
     fn flags(&self) -> BxdfFlags {
         if self.eta == 1.0 {
             BxdfFlags::SPECULAR_TRANSMISSION
@@ -78,91 +77,111 @@ impl BxDF for RoughDielectric {
         }
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
         if self.eta == 1.0 {
-            return Rgb::ZERO;
+            return C3::zero();
         }
-        let Some((wm, etap, is_reflection)) = self.half_vector(wo, wi) else {
-            return Rgb::ZERO;
-        };
+        let Half { wm, etap, reflect, valid } = self.half_vector(wo, wi);
         let d = self.distribution.d(wm);
-        if d == 0.0 {
-            return Rgb::ZERO;
-        }
-        let fr = fr_dielectric(wo.dot(wm), self.eta);
+        let (om, im) = (wo.dot(wm), wi.dot(wm));
+        let fr = fr_dielectric(om, self.eta);
         let g = self.g(wo, wi);
-        let v = if is_reflection {
-            d * g * fr / (4.0 * (wo.z * wi.z).abs())
-        } else {
-            let denom = (wi.dot(wm) + wo.dot(wm) / etap).powi(2) * wi.z * wo.z;
-            let mut ft = d * (1.0 - fr) * g * (wi.dot(wm) * wo.dot(wm) / denom).abs();
-            if mode == TransportMode::Radiance {
-                ft /= etap * etap;
-            }
-            ft
-        };
-        if v.is_finite() { Rgb::splat(v) } else { Rgb::ZERO }
+        let fr_value = d * g * fr / (T::c(4.0) * (wo.z * wi.z).abs());
+        let denom = (om / etap + im).sqr() * wi.z * wo.z;
+        let ft = (d * (T::one() - fr) * g * (im * om / denom).abs()) * radiance_scale(etap, mode);
+        C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
     }
 
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
         if self.eta == 1.0 {
-            return self.smooth().sample_f(wo, uc, u, mode);
-        }
-        if wo.z == 0.0 {
-            return None;
+            return self.smooth().sample(wo, uc, u, mode);
         }
         let wm = self.distribution.sample_wh(wo, u);
         let om = wo.dot(wm);
-        if om == 0.0 {
-            return None;
-        }
         let r = fr_dielectric(om, self.eta);
-        let t = 1.0 - r;
+        let t = T::one() - r;
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
-        let (wi, pdf, flags, eta) = if uc < r {
-            let wi = reflect(wo, wm);
-            if wi.z * wo.z <= 0.0 {
-                return None;
-            }
-            (wi, pdf_wm / (4.0 * om.abs()) * r, BxdfFlags::GLOSSY_REFLECTION, 1.0)
-        } else {
-            // The facet normal on wo's side, and eta_rel = eta on wi's side / eta on wo's side.
-            let (n, etap) = if om > 0.0 { (wm, self.eta) } else { (-wm, 1.0 / self.eta) };
-            let wi = refract(wo, n, etap)?;
-            if wi.z * wo.z >= 0.0 {
-                return None;
-            }
-            let denom = (wi.dot(wm) + om / etap).powi(2);
-            let dwm_dwi = wi.dot(wm).abs() / denom;
-            (wi, pdf_wm * dwm_dwi * t, BxdfFlags::GLOSSY_TRANSMISSION, etap)
-        };
-        if !(pdf > 0.0 && pdf.is_finite()) {
-            return None;
+        let reflect = uc.lt(r);
+        // Reflection about wm.
+        let wr = wo.reflect(wm);
+        let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
+        // Refraction: the facet normal on wo's side, eta_rel = eta on wi's side / on wo's side.
+        let front = om.gt(T::zero());
+        let n = V3::select(front, wm, -wm);
+        let etap = T::select(front, T::c(self.eta), T::c(1.0 / self.eta));
+        let (wt, ok) = wo.refract(n, etap);
+        let it = wt.dot(wm);
+        let pt = pdf_wm * it.abs() / (om / etap + it).sqr() * t;
+        let wi = V3::select(reflect, wr, wt);
+        let valid = !wo.z.eq(T::zero())
+            & !om.eq(T::zero())
+            & T::Mask::select_mask(reflect, (wr.z * wo.z).gt(T::zero()), ok & (wt.z * wo.z).lt(T::zero()));
+        Sampled {
+            wi,
+            f: self.eval(wo, wi, mode),
+            pdf: T::select(reflect, pr, pt),
+            eta: T::select(reflect, T::one(), etap),
+            valid,
+            specular: T::Mask::splat(false),
+            transmission: !reflect,
         }
-        let f = self.f(wo, wi, mode);
-        Some(BsdfSample { wi, f, pdf, flags, eta })
+        .checked()
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         if self.eta == 1.0 {
-            return 0.0;
+            return T::zero();
         }
-        let Some((wm, etap, is_reflection)) = self.half_vector(wo, wi) else {
-            return 0.0;
-        };
-        let r = fr_dielectric(wo.dot(wm), self.eta);
-        let t = 1.0 - r;
+        let Half { wm, etap, reflect, valid } = self.half_vector(wo, wi);
+        let (om, im) = (wo.dot(wm), wi.dot(wm));
+        let r = fr_dielectric(om, self.eta);
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
-        let p = if is_reflection {
-            pdf_wm / (4.0 * wo.dot(wm).abs()) * r
-        } else {
-            let denom = (wi.dot(wm) + wo.dot(wm) / etap).powi(2);
-            pdf_wm * wi.dot(wm).abs() / denom * t
-        };
-        if p.is_finite() { p } else { 0.0 }
+        let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
+        let pt = pdf_wm * im.abs() / (om / etap + im).sqr() * (T::one() - r);
+        T::select(reflect, pr, pt).keep(valid).finite_or_zero()
     }
 
     fn reciprocity(&self) -> Reciprocity {
         Reciprocity::Interface { eta: self.eta }
+    }
+}
+
+/// `{"type":"rough-dielectric","eta":1.5,"distribution":D,"masking":..}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoughDielectricDesc {
+    pub eta: Eta,
+    pub distribution: DistributionDesc,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub masking: Option<MaskingDesc>,
+}
+
+impl Description for RoughDielectricDesc {
+    type Model = RoughDielectric;
+    const INFO: ModelInfo = ModelInfo {
+        name: "rough-dielectric",
+        summary: "Walter et al. 2007 microfacet reflection and refraction",
+        params: &[
+            ETA,
+            Param { doc: "beckmann or ggx", ..DISTRIBUTION },
+            Param { doc: "smith (default) | smith-correlated", ..MASKING },
+        ],
+        example: r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.2}}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<RoughDielectric, DescError> {
+        let dpath = join(path, "distribution");
+        let d = self.distribution.build(&dpath)?;
+        if !d.has_smith() {
+            return Err(err(&join(&dpath, "type"), "rough-dielectric needs a beckmann or ggx distribution"));
+        }
+        let m = masking_of(path, self.masking, &d)?;
+        if m == Masking::VGroove {
+            return Err(err(&join(path, "masking"), "rough-dielectric needs smith or smith-correlated masking"));
+        }
+        Ok(RoughDielectric { eta: self.eta.resolve(&join(path, "eta"))?, distribution: d, masking: m })
     }
 }

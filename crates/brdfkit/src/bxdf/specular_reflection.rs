@@ -1,13 +1,19 @@
-//! Perfect specular reflection (a mirror), Fresnel-modulated.
+//! Perfect specular reflection (a mirror), Fresnel-modulated (`"specular-reflection"`).
 //!
 //! Parameters:
 //! - `reflectance` (RGB): a scale on the reflected light;
-//! - `fresnel`: the Fresnel term (conductor, dielectric, Schlick or none).
+//! - `fresnel`: the Fresnel term (conductor, dielectric, Schlick or none; default none).
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::fresnel::Fresnel;
-use crate::geometry::{Vec2, Vec3, reflect_z};
+use super::torrance_sparrow::{is_one, one};
+use super::{BxdfFlags, Model, Sampled, TransportMode};
+use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
+use crate::fresnel::{FRESNEL, Fresnel, FresnelDesc, NoFresnelDesc};
+use crate::geometry::Vec3;
+use crate::lanes::{C3, Mask, Real, V3};
+use crate::material::{Color, DescError, join};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// The law of reflection: a delta lobe at the mirror direction of wo,
 /// f = R F(cos theta_o) delta(wi - mirror(wo)) / |cos theta_i|.
@@ -17,29 +23,64 @@ pub struct SpecularReflection {
     pub fresnel: Fresnel,
 }
 
-impl BxDF for SpecularReflection {
+impl Model for SpecularReflection {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::SPECULAR_REFLECTION
     }
 
-    fn f(&self, _wo: Vec3, _wi: Vec3, _mode: TransportMode) -> Rgb {
-        Rgb::ZERO
+    #[inline(always)]
+    fn eval<T: Real>(&self, _wo: V3<T>, _wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        C3::zero()
     }
 
-    fn sample_f(&self, wo: Vec3, _uc: f64, _u: Vec2, _mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = reflect_z(wo);
-        let f = self.reflectance * self.fresnel.eval(wo.z) / wi.z;
-        Some(BsdfSample { wi, f: super::finite_or_zero(f), pdf: 1.0, flags: BxdfFlags::SPECULAR_REFLECTION, eta: 1.0 })
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, _uc: T, _u: [T; 2], _mode: TransportMode) -> Sampled<T> {
+        let wi = V3::new(-wo.x, -wo.y, wo.z);
+        let f = (self.fresnel.eval(wo.z) * wi.z.recip()).tint(self.reflectance).finite_or_zero();
+        let yes = T::Mask::splat(true);
+        Sampled { wi, f, pdf: T::one(), eta: T::one(), valid: wo.z.gt(T::zero()), specular: yes, transmission: !yes }
+            .checked()
     }
 
-    fn pdf(&self, _wo: Vec3, _wi: Vec3) -> f64 {
-        0.0
+    #[inline(always)]
+    fn density<T: Real>(&self, _wo: V3<T>, _wi: V3<T>) -> T {
+        T::zero()
     }
 
     fn rho_hd(&self, wo: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z > 0.0 { self.reflectance * self.fresnel.eval(wo.z) } else { Rgb::ZERO }
+        if wo.z > 0.0 { self.reflectance * self.fresnel.eval_f64(wo.z) } else { Rgb::ZERO }
+    }
+}
+
+const REFLECTANCE: Param = nonneg_color("reflectance", "RGB scale").default(1.0);
+
+fn fresnel_none() -> FresnelDesc {
+    FresnelDesc::None(NoFresnelDesc {})
+}
+
+/// `{"type":"specular-reflection","reflectance":..,"fresnel":F}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecularReflectionDesc {
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub reflectance: Color,
+    #[serde(default = "fresnel_none")]
+    pub fresnel: FresnelDesc,
+}
+
+impl Description for SpecularReflectionDesc {
+    type Model = SpecularReflection;
+    const INFO: ModelInfo = ModelInfo {
+        name: "specular-reflection",
+        summary: "perfect mirror, Fresnel-modulated (delta lobe)",
+        params: &[REFLECTANCE, Param { doc: "as for microfacet; default none", ..FRESNEL }],
+        example: r#"{"type":"specular-reflection","fresnel":{"type":"conductor","material":"Ag"}}"#,
+    };
+
+    fn build(&self, path: &str, base: Option<&Path>) -> Result<SpecularReflection, DescError> {
+        Ok(SpecularReflection {
+            reflectance: REFLECTANCE.check_color(&join(path, "reflectance"), &self.reflectance)?,
+            fresnel: self.fresnel.build(&join(path, "fresnel"), base)?,
+        })
     }
 }

@@ -1,20 +1,25 @@
-//! Ward's anisotropic Gaussian reflection.
+//! Ward's anisotropic Gaussian reflection (`"ward"`).
 //!
 //! Parameters:
 //! - `diffuse` rho_d (RGB), `specular` rho_s (RGB);
 //! - `alpha_x`, `alpha_y` (> 0): standard deviations of the surface slope along the tangent and
-//!   the bitangent (equal for the isotropic model).
+//!   the bitangent (or `alpha` for the isotropic model).
 //!
 //! Sampling (Walter 2005, "Notes on the Ward BRDF"): diffuse cosine-weighted, or a half vector
 //! with phi_h = atan(alpha_y/alpha_x tan(2 pi u2)) and
 //! tan^2 theta_h = -log(u1) / (cos^2 phi_h / alpha_x^2 + sin^2 phi_h / alpha_y^2), whose density is
 //! exp(-tan^2 theta_h (...)) / (pi alpha_x alpha_y cos^3 theta_h).
 
-use super::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::geometry::{Vec2, Vec3, reflect};
-use crate::math::{FRAC_1_PI, INV_4PI, PI, sqr};
-use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
+use super::phong::diffuse_share;
+use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
+use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
+use crate::lanes::{C3, Real, V3};
+use crate::material::{Color, DescError, join};
+use crate::math::{FRAC_1_PI, INV_4PI, PI};
+use crate::microfacet::{ALPHA, ALPHA_X, ALPHA_Y, alpha_pair};
 use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Ward 1992, "Measuring and modeling anisotropic reflection": f = rho_d/pi + rho_s
 /// exp(-tan^2 theta_h (cos^2 phi_h/ax^2 + sin^2 phi_h/ay^2)) / (4 pi ax ay sqrt(cos theta_i cos theta_o)).
@@ -28,76 +33,112 @@ pub struct Ward {
 
 impl Ward {
     /// tan^2 theta_h (cos^2 phi_h/ax^2 + sin^2 phi_h/ay^2) of a unit half vector.
-    #[inline]
-    fn exponent(&self, h: Vec3) -> f64 {
-        (sqr(h.x / self.alpha_x) + sqr(h.y / self.alpha_y)) / (h.z * h.z)
+    #[inline(always)]
+    fn exponent<T: Real>(&self, h: V3<T>) -> T {
+        ((h.x * T::c(1.0 / self.alpha_x)).sqr() + (h.y * T::c(1.0 / self.alpha_y)).sqr()) / (h.z * h.z)
     }
 
-    fn diffuse_probability(&self) -> f64 {
-        let d = self.diffuse.luminance().max(0.0);
-        let s = self.specular.luminance().max(0.0);
-        if d + s > 0.0 { d / (d + s) } else { 1.0 }
-    }
 
-    fn pdf_h(&self, h: Vec3) -> f64 {
-        if h.z <= 0.0 {
-            return 0.0;
-        }
-        let p = (-self.exponent(h)).exp() / (PI * self.alpha_x * self.alpha_y * h.z * h.z * h.z);
-        if p.is_finite() { p } else { 0.0 }
+    /// Density of the sampled half vectors.
+    #[inline(always)]
+    fn pdf_h<T: Real>(&self, h: V3<T>) -> T {
+        ((-self.exponent(h)).exp() / (h.z * h.z * h.z) * T::c(1.0 / (PI * self.alpha_x * self.alpha_y)))
+            .keep(h.z.gt(T::zero()))
+            .finite_or_zero()
     }
 }
 
-impl BxDF for Ward {
+impl TwoLobes for Ward {
+    fn diffuse_probability(&self) -> f64 {
+        diffuse_share(self.diffuse, self.specular.luminance().max(0.0))
+    }
+    #[inline(always)]
+    fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask) {
+        let (sx, cx) = (u[1] * T::c(2.0 * PI)).sin_cos();
+        let phi = (sx * T::c(self.alpha_y)).atan2(cx * T::c(self.alpha_x));
+        let (sp, cp) = phi.sin_cos();
+        let g = (cp * T::c(1.0 / self.alpha_x)).sqr() + (sp * T::c(1.0 / self.alpha_y)).sqr();
+        let tan2 = -(T::one() - u[0]).ln() / g;
+        let cos_t = (T::one() + tan2).sqrt().recip();
+        let sin_t = (tan2 / (T::one() + tan2)).sqrt();
+        let h = V3::new(sin_t * cp, sin_t * sp, cos_t);
+        (wo.reflect(h), wo.dot(h).gt(T::zero()))
+    }
+}
+
+impl Model for Ward {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
 
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let h = (wo + wi).normalize_or_zero();
-        let spec = if h.z > 0.0 {
-            (-self.exponent(h)).exp() * INV_4PI / (self.alpha_x * self.alpha_y * (wi.z * wo.z).sqrt())
-        } else {
-            0.0
-        };
-        super::finite_or_zero(self.diffuse * FRAC_1_PI + self.specular * spec)
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
+        let spec = ((-self.exponent(h)).exp() / (wi.z * wo.z).sqrt()
+            * T::c(INV_4PI / (self.alpha_x * self.alpha_y)))
+        .keep(h.z.gt(T::zero()))
+        .finite_or_zero();
+        (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
     }
 
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        if wo.z <= 0.0 {
-            return None;
-        }
-        let wi = if uc < self.diffuse_probability() {
-            sample_cosine_hemisphere(u)
-        } else {
-            let x = 2.0 * PI * u.y;
-            let phi = (self.alpha_y * x.sin()).atan2(self.alpha_x * x.cos());
-            let (sp, cp) = phi.sin_cos();
-            let g = sqr(cp / self.alpha_x) + sqr(sp / self.alpha_y);
-            let tan2 = -(1.0 - u.x).ln() / g;
-            let cos_t = 1.0 / (1.0 + tan2).sqrt();
-            let sin_t = (tan2 / (1.0 + tan2)).sqrt();
-            let h = Vec3::new(sin_t * cp, sin_t * sp, cos_t);
-            if wo.dot(h) <= 0.0 {
-                return None;
-            }
-            reflect(wo, h)
-        };
-        super::reflection_sample(self, wo, wi, mode)
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        diffuse_or_glossy(self, wo, uc, u, mode)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let pd = self.diffuse_probability();
-        let h = (wo + wi).normalize_or_zero();
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
         let oh = wo.dot(h);
-        let spec = if oh > 0.0 { self.pdf_h(h) / (4.0 * oh) } else { 0.0 };
-        let p = pd * cosine_hemisphere_pdf(wi.z) + (1.0 - pd) * spec;
-        if p.is_finite() { p } else { 0.0 }
+        let glossy = (self.pdf_h(h) / (T::c(4.0) * oh)).keep(oh.gt(T::zero()));
+        two_lobe_density(self.diffuse_probability(), wi.z, glossy)
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
+    }
+}
+
+const DIFFUSE: Param = nonneg_color("diffuse", "rho_d").default(0.0);
+const SPECULAR: Param = nonneg_color("specular", "rho_s");
+
+/// `{"type":"ward","diffuse":..,"specular":..,"alpha_x":..,"alpha_y":..}` (or `alpha`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WardDesc {
+    #[serde(default)]
+    pub diffuse: Color,
+    pub specular: Color,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_x: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_y: Option<f64>,
+}
+
+impl Description for WardDesc {
+    type Model = Ward;
+    const INFO: ModelInfo = ModelInfo {
+        name: "ward",
+        summary: "Ward 1992 anisotropic Gaussian",
+        params: &[
+            DIFFUSE,
+            SPECULAR,
+            ALPHA,
+            ALPHA_X,
+            ALPHA_Y,
+        ],
+        example: r#"{"type":"ward","diffuse":0.1,"specular":0.2,"alpha_x":0.05,"alpha_y":0.3}"#,
+    };
+
+    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Ward, DescError> {
+        let (alpha_x, alpha_y) = alpha_pair(path, self.alpha, self.alpha_x, self.alpha_y)?;
+        Ok(Ward {
+            diffuse: DIFFUSE.check_color(&join(path, "diffuse"), &self.diffuse)?,
+            specular: SPECULAR.check_color(&join(path, "specular"), &self.specular)?,
+            alpha_x,
+            alpha_y,
+        })
     }
 }

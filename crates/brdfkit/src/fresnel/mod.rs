@@ -1,7 +1,11 @@
 //! Fresnel reflectance: exact dielectric and conductor equations, Schlick's approximation, and
 //! tables of indices of refraction and of metals' optical constants.
 
-use crate::math::{safe_sqrt, sqr};
+mod desc;
+pub use desc::{ConductorDesc, DielectricFresnelDesc, FRESNEL, FresnelDesc, NoFresnelDesc, SchlickDesc};
+
+use crate::lanes::{C3, Real};
+use crate::math::sqr;
 use crate::spectrum::Rgb;
 
 /// Unpolarised Fresnel reflectance of a dielectric interface (Born & Wolf, "Principles of
@@ -10,21 +14,19 @@ use crate::spectrum::Rgb;
 /// `cos_i` is the cosine of the incident direction with the normal, positive on the outside;
 /// `eta` = eta_inside / eta_outside. A negative `cos_i` means the light arrives from inside, and
 /// the relative index is inverted. Total internal reflection gives 1.
-pub fn fr_dielectric(cos_i: f64, eta: f64) -> f64 {
-    let mut cos_i = cos_i.clamp(-1.0, 1.0);
-    let mut eta = eta;
-    if cos_i < 0.0 {
-        eta = 1.0 / eta;
-        cos_i = -cos_i;
-    }
-    let sin2_t = (1.0 - sqr(cos_i)) / sqr(eta);
-    if sin2_t >= 1.0 {
-        return 1.0;
-    }
-    let cos_t = safe_sqrt(1.0 - sin2_t);
+#[inline(always)]
+pub fn fr_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
+    let cos_i = cos_i.clamp(-T::one(), T::one());
+    let inside = cos_i.lt(T::zero());
+    let eta = T::select(inside, T::c(1.0 / eta), T::c(eta));
+    let cos_i = cos_i.abs();
+    let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
+    let tir = sin2_t.ge(T::one());
+    let cos_t = (T::one() - sin2_t).safe_sqrt();
     let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
     let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    0.5 * (sqr(r_parl) + sqr(r_perp))
+    let r = (r_parl * r_parl + r_perp * r_perp) * T::c(0.5);
+    T::select(tir | r.is_nan(), T::one(), r)
 }
 
 /// A complex number, just enough for the conductor Fresnel equations.
@@ -86,12 +88,13 @@ pub fn fr_complex(cos_i: f64, eta: f64, k: f64) -> f64 {
 }
 
 /// Conductor reflectance per RGB channel.
-pub fn fr_conductor(cos_i: f64, eta: Rgb, k: Rgb) -> Rgb {
-    Rgb::new(
+#[inline(always)]
+pub fn fr_conductor<T: Real>(cos_i: T, eta: Rgb, k: Rgb) -> C3<T> {
+    C3([
         fr_conductor_real(cos_i, eta[0], k[0]),
         fr_conductor_real(cos_i, eta[1], k[1]),
         fr_conductor_real(cos_i, eta[2], k[2]),
-    )
+    ])
 }
 
 /// The same reflectance as `fr_complex`, in real arithmetic (two square roots and two divisions
@@ -99,28 +102,33 @@ pub fn fr_conductor(cos_i: f64, eta: Rgb, k: Rgb) -> Rgb {
 /// Rs = (a^2 + b^2 - 2 a cos + cos^2) / (a^2 + b^2 + 2 a cos + cos^2) and
 /// Rp = Rs (cos^2 (a^2 + b^2) - 2 a cos sin^2 + sin^4) / (cos^2 (a^2 + b^2) + 2 a cos sin^2 + sin^4)
 /// (Born & Wolf 13.2; in this form, pbrt-v3 section 8.2.1). `cos_i` in [0, 1].
-#[inline]
-pub fn fr_conductor_real(cos_i: f64, eta: f64, k: f64) -> f64 {
-    let c = cos_i.clamp(0.0, 1.0);
+#[inline(always)]
+pub fn fr_conductor_real<T: Real>(cos_i: T, eta: f64, k: f64) -> T {
+    let c = cos_i.clamp(T::zero(), T::one());
     let cos2 = c * c;
-    let sin2 = 1.0 - cos2;
-    let t0 = eta * eta - k * k - sin2;
-    let a2b2 = (t0 * t0 + 4.0 * eta * eta * k * k).sqrt();
-    let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+    let sin2 = T::one() - cos2;
+    let t0 = T::c(eta * eta - k * k) - sin2;
+    let a2b2 = t0.mul_add(t0, T::c(4.0 * eta * eta * k * k)).sqrt();
+    let a = ((a2b2 + t0) * T::c(0.5)).safe_sqrt();
     let t1 = a2b2 + cos2;
-    let t2 = 2.0 * c * a;
+    let t2 = T::c(2.0) * c * a;
     let rs = (t1 - t2) / (t1 + t2);
-    let t3 = cos2 * a2b2 + sin2 * sin2;
+    let t3 = cos2.mul_add(a2b2, sin2 * sin2);
     let t4 = t2 * sin2;
     let rp = rs * (t3 - t4) / (t3 + t4);
-    let r = 0.5 * (rp + rs);
-    if r.is_finite() { r } else { 1.0 }
+    let r = (rp + rs) * T::c(0.5);
+    T::select(r.is_finite(), r, T::one())
 }
 
 /// Schlick's approximation (Schlick 1994): R0 + (1 - R0)(1 - cos)^5.
-pub fn fr_schlick(cos_i: f64, r0: Rgb) -> Rgb {
-    let m = (1.0 - cos_i.abs().clamp(0.0, 1.0)).powi(5);
-    r0 + (Rgb::ONE - r0) * m
+#[inline(always)]
+pub fn fr_schlick<T: Real>(cos_i: T, r0: Rgb) -> C3<T> {
+    let m = (T::one() - cos_i.abs().clamp(T::zero(), T::one())).powi(5);
+    C3([
+        m.mul_add(T::c(1.0 - r0[0]), T::c(r0[0])),
+        m.mul_add(T::c(1.0 - r0[1]), T::c(r0[1])),
+        m.mul_add(T::c(1.0 - r0[2]), T::c(r0[2])),
+    ])
 }
 
 /// Normal-incidence reflectance of a dielectric: ((eta - 1) / (eta + 1))^2.
@@ -161,14 +169,19 @@ pub enum Fresnel {
 
 impl Fresnel {
     /// Reflectance for light arriving at cosine `cos_i` to the (micro)normal.
-    #[inline]
-    pub fn eval(&self, cos_i: f64) -> Rgb {
+    #[inline(always)]
+    pub fn eval<T: Real>(&self, cos_i: T) -> C3<T> {
         match *self {
-            Fresnel::None => Rgb::ONE,
-            Fresnel::Dielectric { eta } => Rgb::splat(fr_dielectric(cos_i, eta)),
+            Fresnel::None => C3::splat(T::one()),
+            Fresnel::Dielectric { eta } => C3::splat(fr_dielectric(cos_i, eta)),
             Fresnel::Conductor { eta, k } => fr_conductor(cos_i.abs(), eta, k),
             Fresnel::Schlick { r0 } => fr_schlick(cos_i, r0),
         }
+    }
+
+    /// `eval` in f64.
+    pub fn eval_f64(&self, cos_i: f64) -> Rgb {
+        self.eval(cos_i).into()
     }
 }
 
@@ -303,8 +316,8 @@ mod tests {
     #[test]
     fn schlick_ends() {
         let r0 = Rgb::splat(0.04);
-        assert_eq!(fr_schlick(1.0, r0), r0);
-        assert_eq!(fr_schlick(0.0, r0), Rgb::ONE);
+        assert_eq!(Rgb::from(fr_schlick(1.0, r0)), r0);
+        assert_eq!(Rgb::from(fr_schlick(0.0, r0)), Rgb::ONE);
     }
 
     #[test]

@@ -11,7 +11,9 @@
 //! the result is clamped at zero. Where no sample is found, the nearest sample's value is used.
 
 use super::MeasuredError;
-use crate::bxdf::{BsdfSample, BxDF, BxdfFlags, TransportMode};
+use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode, per_lane};
+use crate::lanes::{C3, Real, V3};
+use crate::sampling::cosine_hemisphere_density;
 use crate::geometry::{Vec2, Vec3};
 use crate::math::{FRAC_1_PI, PI};
 use crate::sampling::sample_cosine_hemisphere;
@@ -310,17 +312,14 @@ impl IrregularBxdf {
     }
 }
 
-impl BxDF for IrregularBxdf {
-    fn flags(&self) -> BxdfFlags {
-        BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
-    }
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
+impl IrregularBxdf {
+    fn f_scalar(&self, wo: Vec3, wi: Vec3) -> Rgb {
         if !(wo.z > 0.0 && wi.z > 0.0) {
             return Rgb::ZERO;
         }
         self.data.lookup(wo, wi)
     }
-    fn sample_f(&self, wo: Vec3, _uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    fn sample_scalar(&self, wo: Vec3, u: Vec2) -> Option<BsdfSample> {
         if !(wo.z > 0.0) {
             return None;
         }
@@ -328,18 +327,24 @@ impl BxDF for IrregularBxdf {
         if !(wi.z > 0.0) {
             return None;
         }
-        Some(BsdfSample {
-            wi,
-            f: self.f(wo, wi, mode),
-            pdf: wi.z * FRAC_1_PI,
-            flags: BxdfFlags::GLOSSY_REFLECTION,
-            eta: 1.0,
-        })
+        Some(BsdfSample { wi, f: self.f_scalar(wo, wi), pdf: wi.z * FRAC_1_PI, flags: BxdfFlags::GLOSSY_REFLECTION, eta: 1.0 })
     }
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        if !(wo.z > 0.0 && wi.z > 0.0) {
-            return 0.0;
-        }
-        wi.z * FRAC_1_PI
+}
+
+impl Model for IrregularBxdf {
+    fn flags(&self) -> BxdfFlags {
+        BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
+    }
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        per_lane::eval(wo, wi, |o, i| self.f_scalar(o, i))
+    }
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        cosine_hemisphere_density(wi.z).keep(wo.z.gt(T::zero()))
+    }
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], _mode: TransportMode) -> Sampled<T> {
+        per_lane::sample(wo, uc, u, |o, _c, u| self.sample_scalar(o, u))
     }
 }

@@ -27,7 +27,8 @@
 //! MERL's `in` direction is `wi` (towards the light) and `out` is `wo`.
 
 use super::{MeasuredError, write_atomically};
-use crate::bxdf::{BsdfSample, BxDF, BxdfFlags, TransportMode};
+use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode, per_lane};
+use crate::lanes::{C3, Real, V3};
 use crate::geometry::{Vec2, Vec3};
 use crate::math::{FRAC_PI_2, PI};
 use crate::spectrum::Rgb;
@@ -841,26 +842,37 @@ impl TableBxdf {
     }
 }
 
-impl BxDF for TableBxdf {
-    fn flags(&self) -> BxdfFlags {
-        BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
-    }
-    #[inline]
-    fn f(&self, wo: Vec3, wi: Vec3, _mode: TransportMode) -> Rgb {
-        self.eval(wo, wi)
-    }
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, _mode: TransportMode) -> Option<BsdfSample> {
+impl TableBxdf {
+    fn sample_scalar(&self, wo: Vec3, uc: f64, u: Vec2) -> Option<BsdfSample> {
         if !(wo.z > 0.0) {
             return None;
         }
         let (wi, pdf) = self.sampler().sample(wo, uc, u)?;
         Some(BsdfSample { wi, f: self.eval(wo, wi), pdf, flags: BxdfFlags::GLOSSY_REFLECTION, eta: 1.0 })
     }
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf_scalar(&self, wo: Vec3, wi: Vec3) -> f64 {
         if !(wo.z > 0.0 && wi.z > 0.0) {
             return 0.0;
         }
         self.sampler().pdf(wo, wi)
+    }
+}
+
+impl Model for TableBxdf {
+    fn flags(&self) -> BxdfFlags {
+        BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
+    }
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
+        per_lane::eval(wo, wi, |o, i| TableBxdf::eval(self, o, i))
+    }
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        per_lane::density(wo, wi, |o, i| self.pdf_scalar(o, i))
+    }
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], _mode: TransportMode) -> Sampled<T> {
+        per_lane::sample(wo, uc, u, |o, c, u| self.sample_scalar(o, c, u))
     }
 }
 

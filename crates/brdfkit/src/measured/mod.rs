@@ -20,9 +20,11 @@ pub mod sampling;
 pub mod synth;
 pub mod tabulate;
 
-use crate::bxdf::{BsdfSample, BxDF, BxdfFlags, TransportMode};
-use crate::geometry::{Vec2, Vec3};
-use crate::spectrum::Rgb;
+use crate::bxdf::{BxdfFlags, Model, Sampled, TransportMode};
+use crate::catalog::{Description, Kind, ModelInfo, Param};
+use crate::lanes::{C3, Real, V3};
+use crate::material::{DescError, err, join, resolve_path};
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -131,28 +133,84 @@ impl Measured {
     }
 }
 
-impl BxDF for Measured {
+impl Model for Measured {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
     }
-    #[inline]
-    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
         match self {
-            Measured::Table(t) => t.f(wo, wi, mode),
-            Measured::Irregular(t) => t.f(wo, wi, mode),
+            Measured::Table(t) => t.eval(wo, wi, mode),
+            Measured::Irregular(t) => t.eval(wo, wi, mode),
         }
     }
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         match self {
-            Measured::Table(t) => t.sample_f(wo, uc, u, mode),
-            Measured::Irregular(t) => t.sample_f(wo, uc, u, mode),
+            Measured::Table(t) => t.density(wo, wi),
+            Measured::Irregular(t) => t.density(wo, wi),
         }
     }
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
         match self {
-            Measured::Table(t) => t.pdf(wo, wi),
-            Measured::Irregular(t) => t.pdf(wo, wi),
+            Measured::Table(t) => t.sample(wo, uc, u, mode),
+            Measured::Irregular(t) => t.sample(wo, uc, u, mode),
         }
+    }
+}
+
+/// `{"type":"measured","file":"gold.binary","interpolate":false,"format":"merl"}`: measured data,
+/// a MERL table (`.binary`), Cornell samples (`.brdf`) or angle CSV (`.csv`); `format` overrides
+/// the extension, `interpolate` applies to MERL tables.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasuredDesc {
+    pub file: String,
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub interpolate: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<String>,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+impl Description for MeasuredDesc {
+    type Model = Measured;
+    const INFO: ModelInfo = ModelInfo {
+        name: "measured",
+        summary: "measured data: a MERL .binary table (Matusik et al. 2003) or irregular samples (.brdf, .csv)",
+        params: &[
+            Param { name: "file", kind: Kind::File, doc: "data file, relative to the description's folder: .binary, .brdf or .csv" },
+            Param {
+                name: "format",
+                kind: Kind::Choice { options: MeasuredFormat::NAMES, default: None },
+                doc: "default from the extension",
+            },
+            Param {
+                name: "interpolate",
+                kind: Kind::Bool { default: false },
+                doc: "interpolate between MERL bins instead of the nearest-bin lookup",
+            },
+        ],
+        example: r#"{"type":"measured","file":"../shared/data/brdfs/cornell/acryl_blue.brdf"}"#,
+    };
+
+    fn build(&self, path: &str, base: Option<&Path>) -> Result<Measured, DescError> {
+        let format = match &self.format {
+            None => None,
+            Some(f) => Some(MeasuredFormat::from_name(f).ok_or_else(|| {
+                err(&join(path, "format"), format!("unknown format `{f}` (known: {})", MeasuredFormat::NAMES.join(", ")))
+            })?),
+        };
+        let m = Measured::load(&resolve_path(&self.file, base), format, MeasuredOptions { interpolate: self.interpolate })
+            .map_err(|e| err(&join(path, "file"), e.to_string()))?;
+        if self.interpolate && !matches!(m, Measured::Table(_)) {
+            return Err(err(&join(path, "interpolate"), "interpolation applies to MERL tables only"));
+        }
+        Ok(m)
     }
 }
 

@@ -1,0 +1,116 @@
+//! The description of a Fresnel term: `{"type":"conductor","material":"Au"}`,
+//! `{"type":"dielectric","eta":1.5}`, `{"type":"schlick","r0":0.04}`, `{"type":"none"}`.
+
+use super::{Fresnel, approx_k, conductor_preset};
+use crate::catalog::{Kind, Param};
+use crate::material::{Color, DescError, Eta, SpectralColor, err, join, tagged_enum_deserialize};
+use crate::spectrum::Rgb;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The `fresnel` field of the models that reflect off an interface.
+pub const FRESNEL: Param = Param {
+    name: "fresnel",
+    kind: Kind::Object { types: &["conductor", "dielectric", "schlick", "none"] },
+    doc: "conductor {eta, k | material | reflectance} | dielectric {eta} | schlick {r0} | none",
+};
+const R0: Param = crate::catalog::reflectance01("r0", "normal-incidence reflectance");
+const REFLECTANCE: Param = Param::color("reflectance", "a reflectance", 0.0, 0.999, "normal-incidence reflectance");
+const ETA: Param = Param::color("eta", "an index of refraction", 1e-3, 100.0, "real part of the index");
+const K: Param = Param::color("k", "an extinction coefficient", 0.0, 100.0, "imaginary part of the index");
+
+/// A Fresnel term.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum FresnelDesc {
+    Conductor(ConductorDesc),
+    Dielectric(DielectricFresnelDesc),
+    Schlick(SchlickDesc),
+    None(NoFresnelDesc),
+}
+
+tagged_enum_deserialize!(FresnelDesc, "a Fresnel term", {
+    "conductor" => Conductor(ConductorDesc),
+    "dielectric" => Dielectric(DielectricFresnelDesc),
+    "schlick" => Schlick(SchlickDesc),
+    "none" => None(NoFresnelDesc),
+});
+
+/// A conductor: `eta` and `k`, or a `material` preset, or a normal-incidence `reflectance`
+/// (then eta = 1 and k = 2 sqrt(R / (1 - R)), which reproduces R at normal incidence).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConductorDesc {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eta: Option<SpectralColor>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<SpectralColor>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reflectance: Option<Color>,
+}
+
+/// `{"type":"dielectric","eta":1.5}`, eta = inside / outside.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DielectricFresnelDesc {
+    pub eta: Eta,
+}
+
+/// `{"type":"schlick","r0":[..]}`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SchlickDesc {
+    pub r0: Color,
+}
+
+/// `{"type":"none"}`: F = 1.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoFresnelDesc {}
+
+impl FresnelDesc {
+    pub fn build(&self, path: &str, base: Option<&Path>) -> Result<Fresnel, DescError> {
+        Ok(match self {
+            FresnelDesc::None(_) => Fresnel::None,
+            FresnelDesc::Dielectric(DielectricFresnelDesc { eta }) => {
+                Fresnel::Dielectric { eta: eta.resolve(&join(path, "eta"))? }
+            }
+            FresnelDesc::Schlick(SchlickDesc { r0 }) => {
+                Fresnel::Schlick { r0: R0.check_color(&join(path, "r0"), r0)? }
+            }
+            FresnelDesc::Conductor(ConductorDesc { eta, k, material, reflectance }) => {
+                let (eta, k) = match (eta, k, material, reflectance) {
+                    (Some(e), Some(k), None, None) => {
+                        (e.resolve(&join(path, "eta"), base)?, k.resolve(&join(path, "k"), base)?)
+                    }
+                    (None, None, Some(m), None) => conductor_preset(m).ok_or_else(|| {
+                        err(
+                            &join(path, "material"),
+                            format!("unknown conductor `{m}` (run `brdfkit list` for the presets)"),
+                        )
+                    })?,
+                    (None, None, None, Some(r)) => {
+                        let r = REFLECTANCE.check_color(&join(path, "reflectance"), r)?;
+                        (Rgb::ONE, approx_k(r))
+                    }
+                    (Some(_), None, None, None) => {
+                        return Err(err(path, "missing field `k` (a conductor needs both `eta` and `k`)"));
+                    }
+                    (None, Some(_), None, None) => {
+                        return Err(err(path, "missing field `eta` (a conductor needs both `eta` and `k`)"));
+                    }
+                    (None, None, None, None) => {
+                        return Err(err(path, "a conductor needs `eta` and `k`, or `material`, or `reflectance`"));
+                    }
+                    _ => return Err(err(path, "give one of: `eta` and `k`; `material`; `reflectance`")),
+                };
+                let eta = ETA.check_color(&join(path, "eta"), &Color(eta))?;
+                let k = K.check_color(&join(path, "k"), &Color(k))?;
+                Fresnel::Conductor { eta, k }
+            }
+        })
+    }
+}
+

@@ -1,0 +1,361 @@
+//! The number types every model is written over, and the run-time choice of SIMD level.
+//!
+//! A model's mathematics is written once, generic over [`Real`]: `f64` (one pair at a time, the
+//! reference precision of validation and `eval`) or f32 SIMD lanes, sixteen (AVX-512), eight
+//! (AVX2 with FMA) or four (SSE2, NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over
+//! Dr.Jit's `Float`. Data-dependent branches are written as masks and selects (`T::select`);
+//! branches on a model's parameters stay ordinary `if`s, since every lane shares them.
+//!
+//! The lane types wrap the vector types and safe intrinsic wrappers of the `pulp` crate; the
+//! level is detected at run time (or forced with `BRDFKIT_SIMD`) and entered through
+//! [`dispatch`], which runs a [`Kernel`] inside a function compiled for that level's
+//! instruction set. Everything a kernel calls is `#[inline(always)]`, so that the whole model
+//! is compiled for the level.
+//!
+//! Elementary functions (exp, ln, pow, sin, cos, atan2, erfc, erfinv, ...) are `std`/libm in
+//! `f64` and single-precision polynomial approximations over the lanes (`poly`), written once
+//! over [`Lanes`].
+
+mod poly;
+mod scalar;
+mod vec;
+#[cfg(target_arch = "x86_64")]
+mod x86;
+#[cfg(target_arch = "aarch64")]
+mod neon;
+
+pub use vec::{C3, V3};
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
+
+/// A lane mask: which lanes a condition holds for (`bool` for scalars).
+pub trait Mask: Copy + Debug + Send + Sync + BitAnd<Output = Self> + BitOr<Output = Self> + BitXor<Output = Self> + Not<Output = Self> {
+    /// The same value in every lane.
+    fn splat(b: bool) -> Self;
+    /// Whether any lane is set.
+    fn any(self) -> bool;
+    /// Whether every lane is set.
+    fn all(self) -> bool;
+    /// Lane `i`.
+    fn lane(self, i: usize) -> bool;
+    /// Whether no lane is set.
+    #[inline(always)]
+    fn none(self) -> bool {
+        !self.any()
+    }
+    /// `self & !o`.
+    #[inline(always)]
+    fn and_not(self, o: Self) -> Self {
+        self & !o
+    }
+    /// `a` in the lanes of `m`, else `b`.
+    #[inline(always)]
+    fn select_mask(m: Self, a: Self, b: Self) -> Self {
+        (m & a) | (!m & b)
+    }
+}
+
+/// A real number, or a vector of them evaluated lane by lane: the type models are generic over.
+///
+/// Arithmetic follows IEEE 754 in the type's precision; comparisons are ordered (false for NaN).
+#[allow(clippy::wrong_self_convention)]
+pub trait Real:
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    type Mask: Mask;
+    /// Number of lanes (1 for scalars).
+    const LANES: usize;
+    /// Machine epsilon of one lane's precision.
+    const EPSILON: f64;
+
+    /// A constant in every lane.
+    fn c(v: f64) -> Self;
+    /// Lane `i` as f64.
+    fn lane(self, i: usize) -> f64;
+    /// A value whose lane `i` is `f(i)`.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    /// `LANES` consecutive f32 values.
+    fn load(s: &[f32]) -> Self;
+    /// Store `LANES` consecutive values as f32.
+    fn store(self, s: &mut [f32]);
+
+    /// `self * a + b` (fused where the level has FMA).
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    /// `self` if `self < o`, else `o` (as x86's `minps`: `o` when either is NaN), so that
+    /// `x.max(lo).min(hi)` maps NaN to `lo`.
+    fn min(self, o: Self) -> Self;
+    /// `self` if `self > o`, else `o`.
+    fn max(self, o: Self) -> Self;
+    fn floor(self) -> Self;
+    /// |self| with the sign of `sign`.
+    fn copysign(self, sign: Self) -> Self;
+
+    fn lt(self, o: Self) -> Self::Mask;
+    fn le(self, o: Self) -> Self::Mask;
+    fn gt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    fn eq(self, o: Self) -> Self::Mask;
+    /// Lanes neither NaN nor infinite.
+    fn is_finite(self) -> Self::Mask;
+    /// Lanes that are NaN.
+    fn is_nan(self) -> Self::Mask;
+    /// `a` where `m` is set, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+
+    fn exp(self) -> Self;
+    /// Natural logarithm; NaN below 0, -inf at 0.
+    fn ln(self) -> Self;
+    /// `self^e` for `self >= 0` (0^0 = 1).
+    fn powf(self, e: Self) -> Self;
+    fn sin_cos(self) -> (Self, Self);
+    fn atan2(self, x: Self) -> Self;
+    fn atan(self) -> Self;
+    /// Inverse cosine, argument clamped to [-1, 1].
+    fn acos(self) -> Self;
+    /// Inverse sine, argument clamped to [-1, 1].
+    fn asin(self) -> Self;
+    fn erf(self) -> Self;
+    fn erfc(self) -> Self;
+    /// Inverse error function on (-1, 1), +-infinity at +-1.
+    fn erfinv(self) -> Self;
+    /// Values of `table` at the indices `idx` (integer-valued; clamped into the table, NaN to 0).
+    fn gather(table: &[f32], idx: Self) -> Self;
+
+    // ---- derived operations ----
+
+    #[inline(always)]
+    fn zero() -> Self {
+        Self::c(0.0)
+    }
+    #[inline(always)]
+    fn one() -> Self {
+        Self::c(1.0)
+    }
+    #[inline(always)]
+    fn recip(self) -> Self {
+        Self::one() / self
+    }
+    #[inline(always)]
+    fn sqr(self) -> Self {
+        self * self
+    }
+    /// Square root clamped at zero, so that rounding never gives a NaN.
+    #[inline(always)]
+    fn safe_sqrt(self) -> Self {
+        self.max(Self::zero()).sqrt()
+    }
+    #[inline(always)]
+    fn clamp(self, lo: Self, hi: Self) -> Self {
+        self.max(lo).min(hi)
+    }
+    /// `self` where `m` is set, else 0.
+    #[inline(always)]
+    fn keep(self, m: Self::Mask) -> Self {
+        Self::select(m, self, Self::zero())
+    }
+    /// `self` where it is finite, else 0: the limit value at the singular configurations
+    /// (exactly grazing directions, degenerate half vectors) the formulas reach.
+    #[inline(always)]
+    fn finite_or_zero(self) -> Self {
+        self.keep(self.is_finite())
+    }
+    #[inline(always)]
+    fn tan(self) -> Self {
+        let (s, c) = self.sin_cos();
+        s / c
+    }
+    /// `self^n` for a small non-negative integer `n`, by repeated squaring.
+    #[inline(always)]
+    fn powi(self, n: u32) -> Self {
+        let mut r = Self::one();
+        let mut b = self;
+        let mut n = n;
+        while n > 0 {
+            if n & 1 == 1 {
+                r *= b;
+            }
+            b *= b;
+            n >>= 1;
+        }
+        r
+    }
+    /// Linear interpolation (1 - t) a + t b.
+    #[inline(always)]
+    fn lerp(t: Self, a: Self, b: Self) -> Self {
+        t.mul_add(b - a, a)
+    }
+}
+
+/// f32 lanes: the operations on their bit patterns that the polynomial elementary functions
+/// need.
+pub trait Lanes: Real {
+    /// The lanes rounded to the nearest integer, ties to even.
+    fn round(self) -> Self;
+    /// 2^n for integer-valued lanes n in [-126, 127].
+    fn exp2i(n: Self) -> Self;
+    /// (m, e) with self = m 2^e, m in [1, 2), for finite positive normal lanes.
+    fn frexp(self) -> (Self, Self);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Levels and dispatch
+
+/// The SIMD levels a kernel can run at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Level {
+    /// f64, one pair at a time: the reference.
+    Scalar,
+    /// f32 x 4, SSE2 (x86-64).
+    Sse2,
+    /// f32 x 8, AVX2 with FMA (x86-64).
+    Avx2,
+    /// f32 x 16, AVX-512 (F, BW, CD, DQ, VL) (x86-64).
+    Avx512,
+    /// f32 x 4, NEON (aarch64).
+    Neon,
+}
+
+impl Level {
+    /// Every level, widest first.
+    pub const ALL: [Level; 5] = [Level::Avx512, Level::Avx2, Level::Sse2, Level::Neon, Level::Scalar];
+
+    /// The name `BRDFKIT_SIMD` and `brdfkit bench` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Scalar => "scalar",
+            Level::Sse2 => "sse2",
+            Level::Avx2 => "avx2",
+            Level::Avx512 => "avx512",
+            Level::Neon => "neon",
+        }
+    }
+
+    /// Lanes of the level's number type.
+    pub fn lanes(self) -> usize {
+        match self {
+            Level::Scalar => 1,
+            Level::Sse2 | Level::Neon => 4,
+            Level::Avx2 => 8,
+            Level::Avx512 => 16,
+        }
+    }
+
+    /// Whether this CPU can run the level.
+    pub fn available(self) -> bool {
+        match self {
+            Level::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            Level::Sse2 => true,
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx2 => pulp::x86::V3::is_available(),
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx512 => pulp::x86::V4::is_available(),
+            #[cfg(target_arch = "aarch64")]
+            Level::Neon => std::arch::is_aarch64_feature_detected!("neon"),
+            #[allow(unreachable_patterns)]
+            _ => false,
+        }
+    }
+
+    /// The levels this CPU can run, widest first (the scalar level last).
+    pub fn available_levels() -> Vec<Level> {
+        Level::ALL.into_iter().filter(|l| l.available()).collect()
+    }
+
+    /// The widest level this CPU can run.
+    pub fn best() -> Level {
+        Level::ALL.into_iter().find(|l| l.available()).unwrap_or(Level::Scalar)
+    }
+
+    /// Parse a `BRDFKIT_SIMD` value: `auto` or a level name. A level this CPU lacks is an error.
+    pub fn parse(s: &str) -> Result<Level, String> {
+        let s = s.trim();
+        if s.is_empty() || s.eq_ignore_ascii_case("auto") {
+            return Ok(Level::best());
+        }
+        let level = Level::ALL.into_iter().find(|l| l.name().eq_ignore_ascii_case(s)).ok_or_else(|| {
+            format!(
+                "BRDFKIT_SIMD: unknown SIMD level `{}` (known: auto, {})",
+                crate::text::excerpt(s),
+                Level::ALL.map(|l| l.name()).join(", ")
+            )
+        })?;
+        if !level.available() {
+            let have: Vec<&str> = Level::available_levels().iter().map(|l| l.name()).collect();
+            return Err(format!(
+                "BRDFKIT_SIMD: this CPU cannot run the {} level (available: {})",
+                level.name(),
+                have.join(", ")
+            ));
+        }
+        Ok(level)
+    }
+
+    /// The level every batch path and the renderer use: `BRDFKIT_SIMD` (read once), else the
+    /// widest level of this CPU. An invalid value is reported by [`Level::from_env`]; here it
+    /// falls back to the widest level.
+    pub fn active() -> Level {
+        static ACTIVE: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+        *ACTIVE.get_or_init(|| Level::from_env().unwrap_or_else(|_| Level::best()))
+    }
+
+    /// The level `BRDFKIT_SIMD` asks for, or an error line naming what is wrong with it.
+    pub fn from_env() -> Result<Level, String> {
+        match std::env::var("BRDFKIT_SIMD") {
+            Ok(v) => Level::parse(&v),
+            Err(std::env::VarError::NotPresent) => Ok(Level::best()),
+            Err(std::env::VarError::NotUnicode(_)) => Err("BRDFKIT_SIMD: the value is not valid UTF-8".into()),
+        }
+    }
+}
+
+impl std::fmt::Display for Level {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Work generic over the number type, run at a chosen level by [`dispatch`].
+pub trait Kernel {
+    type Output;
+    /// The work with the level's number type `T`. Everything it calls on `T` must be
+    /// `#[inline(always)]` to be compiled for the level.
+    fn run<T: Real>(self) -> Self::Output;
+}
+
+/// Run `k` at `level` (the scalar level where the CPU lacks it).
+#[inline]
+pub fn dispatch<K: Kernel>(level: Level, k: K) -> K::Output {
+    let level = if level.available() { level } else { Level::Scalar };
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the CPU has the features of each level (checked by `available`).
+        Level::Avx512 => unsafe { x86::run_avx512(k) },
+        #[cfg(target_arch = "x86_64")]
+        Level::Avx2 => unsafe { x86::run_avx2(k) },
+        #[cfg(target_arch = "x86_64")]
+        Level::Sse2 => x86::run_sse2(k),
+        #[cfg(target_arch = "aarch64")]
+        Level::Neon => unsafe { neon::run_neon(k) },
+        _ => k.run::<f64>(),
+    }
+}
+
+#[cfg(test)]
+mod tests;

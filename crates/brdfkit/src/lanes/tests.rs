@@ -1,0 +1,230 @@
+//! Every lane type against f64, at every level this CPU has.
+
+use super::*;
+
+/// Evaluate `f` on the lanes of a level for every input and return the results.
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Op {
+    Exp,
+    Ln,
+    Pow,
+    Sin,
+    Cos,
+    Atan2,
+    Acos,
+    Asin,
+    Erf,
+    Erfc,
+    Erfinv,
+    Floor,
+    Sqrt,
+    Copysign,
+    Gather,
+}
+
+const OPS: [Op; 15] = [
+    Op::Exp,
+    Op::Ln,
+    Op::Pow,
+    Op::Sin,
+    Op::Cos,
+    Op::Atan2,
+    Op::Acos,
+    Op::Asin,
+    Op::Erf,
+    Op::Erfc,
+    Op::Erfinv,
+    Op::Floor,
+    Op::Sqrt,
+    Op::Copysign,
+    Op::Gather,
+];
+
+struct Eval<'a> {
+    op: Op,
+    xs: &'a [f64],
+    ys: &'a [f64],
+    table: &'a [f32],
+}
+
+impl Kernel for Eval<'_> {
+    type Output = Vec<f64>;
+    fn run<T: Real>(self) -> Vec<f64> {
+        let n = self.xs.len();
+        let mut out = Vec::with_capacity(n);
+        let mut i = 0;
+        while i < n {
+            let x = T::from_fn(|l| self.xs[(i + l).min(n - 1)]);
+            let y = T::from_fn(|l| self.ys[(i + l).min(n - 1)]);
+            let v = match self.op {
+                Op::Exp => x.exp(),
+                Op::Ln => x.ln(),
+                Op::Pow => x.powf(y),
+                Op::Sin => x.sin_cos().0,
+                Op::Cos => x.sin_cos().1,
+                Op::Atan2 => x.atan2(y),
+                Op::Acos => x.acos(),
+                Op::Asin => x.asin(),
+                Op::Erf => x.erf(),
+                Op::Erfc => x.erfc(),
+                Op::Erfinv => x.erfinv(),
+                Op::Floor => x.floor(),
+                Op::Sqrt => x.sqrt(),
+                Op::Copysign => x.copysign(y),
+                Op::Gather => T::gather(self.table, x),
+            };
+            for l in 0..T::LANES {
+                if i + l < n {
+                    out.push(v.lane(l));
+                }
+            }
+            i += T::LANES;
+        }
+        out
+    }
+}
+
+/// Inputs and the f32-precision tolerance (relative, with an absolute floor) of each function.
+fn cases(op: Op) -> (Vec<f64>, Vec<f64>, f64, f64) {
+    let lin = |a: f64, b: f64, n: usize| -> Vec<f64> { (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect() };
+    let mut s = crate::sampling::Sampler::new(5, 9);
+    match op {
+        Op::Exp => (lin(-90.0, 89.0, 20001), vec![0.0; 20001], 4e-7, 0.0),
+        Op::Ln => {
+            let xs: Vec<f64> = (0..20001).map(|i| 10f64.powf(-40.0 + 78.0 * i as f64 / 20000.0)).collect();
+            let n = xs.len();
+            (xs, vec![0.0; n], 2e-7, 3e-7)
+        }
+        Op::Pow => {
+            let xs: Vec<f64> = (0..20000).map(|_| s.next_1d()).collect();
+            let ys: Vec<f64> = (0..20000).map(|_| 200.0 * s.next_1d()).collect();
+            (xs, ys, 1.5e-7, 1e-30)
+        }
+        Op::Sin | Op::Cos => (lin(-20.0, 20.0, 40001), vec![0.0; 40001], 0.0, 4e-7),
+        Op::Atan2 => {
+            let xs: Vec<f64> = (0..20000).map(|_| 4.0 * s.next_1d() - 2.0).collect();
+            let ys: Vec<f64> = (0..20000).map(|_| 4.0 * s.next_1d() - 2.0).collect();
+            (xs, ys, 0.0, 5e-7)
+        }
+        Op::Acos | Op::Asin => (lin(-1.0, 1.0, 20001), vec![0.0; 20001], 0.0, 6e-7),
+        Op::Erf => (lin(-6.0, 6.0, 20001), vec![0.0; 20001], 4e-7, 1e-30),
+        Op::Erfc => (lin(-6.0, 9.0, 20001), vec![0.0; 20001], 4e-7, 1e-38),
+        Op::Erfinv => (lin(-0.999_999, 0.999_999, 20001), vec![0.0; 20001], 2e-6, 1e-30),
+        Op::Floor => (lin(-1e7, 1e7, 20001).into_iter().chain(lin(-3.0, 3.0, 2001)).collect(), vec![0.0; 22002], 0.0, 0.0),
+        Op::Sqrt => (lin(0.0, 1e6, 20001), vec![0.0; 20001], 1.2e-7, 0.0),
+        Op::Copysign => (lin(-5.0, 5.0, 2001), lin(5.0, -5.0, 2001), 0.0, 0.0),
+        Op::Gather => (lin(-3.0, 40.0, 44), vec![0.0; 44], 0.0, 0.0),
+    }
+}
+
+fn reference(op: Op, x: f64, y: f64, table: &[f32]) -> f64 {
+    match op {
+        Op::Exp => x.exp(),
+        Op::Ln => x.ln(),
+        Op::Pow => x.powf(y),
+        Op::Sin => x.sin(),
+        Op::Cos => x.cos(),
+        Op::Atan2 => x.atan2(y),
+        Op::Acos => x.acos(),
+        Op::Asin => x.asin(),
+        Op::Erf => libm::erf(x),
+        Op::Erfc => libm::erfc(x),
+        Op::Erfinv => crate::math::erfinv(x),
+        Op::Floor => x.floor(),
+        Op::Sqrt => x.sqrt(),
+        Op::Copysign => x.copysign(y),
+        Op::Gather => table[(x.max(0.0) as usize).min(table.len() - 1)] as f64,
+    }
+}
+
+#[test]
+fn every_level_agrees_with_f64() {
+    let levels = Level::available_levels();
+    let missing: Vec<&str> = Level::ALL.iter().filter(|l| !l.available()).map(|l| l.name()).collect();
+    eprintln!("lanes: testing levels {:?}; not on this CPU (not tested): {:?}", levels, missing);
+    assert!(levels.len() >= 2, "only the scalar level is available: no SIMD level was tested");
+    let table: Vec<f32> = (0..37).map(|i| (i * i) as f32 * 0.5).collect();
+    for level in levels {
+        for op in OPS {
+            let (xs, ys, rel, abs) = cases(op);
+            // Inputs are rounded to f32 for the lanes: compare against f64 of the rounded input.
+            let lanes = level != Level::Scalar;
+            let (xr, yr): (Vec<f64>, Vec<f64>) = if lanes {
+                (xs.iter().map(|&v| v as f32 as f64).collect(), ys.iter().map(|&v| v as f32 as f64).collect())
+            } else {
+                (xs.clone(), ys.clone())
+            };
+            let got = dispatch(level, Eval { op, xs: &xr, ys: &yr, table: &table });
+            let mut worst = 0.0f64;
+            for k in 0..xs.len() {
+                let want = reference(op, xr[k], yr[k], &table);
+                let g = got[k];
+                let ok = if want.is_nan() {
+                    g.is_nan()
+                } else if want.is_infinite() || (lanes && want.abs() > f32::MAX as f64) {
+                    g == want || (g.is_infinite() && g.signum() == want.signum())
+                } else if lanes && want.abs() < f32::MIN_POSITIVE as f64 {
+                    g.abs() <= f32::MIN_POSITIVE as f64
+                } else {
+                    let err = (g - want).abs();
+                    // pow's error grows with |e ln x|, the rounding of the exponent it takes.
+                    // erfc's with x^2, the rounding of the exponent of exp(-x^2).
+                    let rel = match op {
+                        Op::Pow => rel * (1.0 + (yr[k] * xr[k].ln()).abs()),
+                        Op::Erfc => rel * (1.0 + xr[k] * xr[k]),
+                        _ => rel,
+                    };
+                    let tol = if lanes { rel * want.abs() + abs.max(1e-300) } else { 1e-14 * want.abs() + 1e-300 };
+                    worst = worst.max(err / (want.abs() + abs).max(1e-300));
+                    err <= tol
+                };
+                assert!(ok, "{level} {op:?}({}, {}): {g} vs {want}", xr[k], yr[k]);
+            }
+            eprintln!("  {level:7} {op:?}: worst relative error {worst:.2e}");
+        }
+    }
+}
+
+#[test]
+fn masks_and_selects() {
+    struct K;
+    impl Kernel for K {
+        type Output = ();
+        fn run<T: Real>(self) {
+            let x = T::from_fn(|i| i as f64);
+            let m = x.lt(T::c(2.0));
+            assert!(m.any() && m.lane(0) && m.lane(1 % T::LANES.max(1)) == (T::LANES > 1 || true));
+            assert_eq!(m.all(), T::LANES <= 2);
+            let s = T::select(m, T::c(-1.0), x);
+            for i in 0..T::LANES {
+                assert_eq!(s.lane(i), if i < 2 { -1.0 } else { i as f64 });
+            }
+            assert!((!T::Mask::splat(false)).all() && T::Mask::splat(false).none());
+            let nan = T::c(f64::NAN);
+            assert!(nan.is_nan().all() && nan.is_finite().none());
+            assert_eq!(nan.max(T::zero()).min(T::one()).lane(0), 0.0, "clamp maps NaN to the low end");
+            assert!(T::c(f64::INFINITY).is_finite().none() && T::c(1e30).is_finite().all());
+            let mut buf = vec![0.0f32; T::LANES];
+            x.store(&mut buf);
+            assert_eq!(T::load(&buf).lane(T::LANES - 1), (T::LANES - 1) as f64);
+        }
+    }
+    for level in Level::available_levels() {
+        dispatch(level, K);
+    }
+}
+
+#[test]
+fn level_names_parse_and_unknown_levels_are_refused() {
+    assert_eq!(Level::parse("auto").unwrap(), Level::best());
+    assert_eq!(Level::parse("scalar").unwrap(), Level::Scalar);
+    for l in Level::ALL {
+        match Level::parse(l.name()) {
+            Ok(got) => assert!(l.available() && got == l),
+            Err(e) => assert!(!l.available() && e.contains("cannot run"), "{e}"),
+        }
+    }
+    let e = Level::parse("avx1024").unwrap_err();
+    assert!(e.contains("unknown SIMD level `avx1024`"), "{e}");
+}

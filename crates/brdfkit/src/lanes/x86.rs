@@ -1,0 +1,799 @@
+//! f32 lanes on x86-64: sixteen with AVX-512, eight with AVX2 and FMA, four with SSE2, on the
+//! vector types and the safe intrinsic wrappers of `pulp` (its feature tokens make each
+//! intrinsic callable without `unsafe` once the feature is known to be present).
+//!
+//! The tokens are created unchecked in this module: a lane type is only ever produced inside
+//! the kernel that [`super::dispatch`] enters after checking the CPU's features, in a function
+//! compiled for them (`run_avx512`, `run_avx2`, `run_sse2`).
+
+use super::{Kernel, Lanes, Mask, Real};
+use core::arch::x86_64::*;
+use pulp::core_arch::x86::{Sse, Sse2};
+use pulp::x86::{V3, V4};
+use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
+
+// SAFETY (all three): see the module documentation.
+const T4: V4 = unsafe { V4::new_unchecked() };
+const T3: V3 = unsafe { V3::new_unchecked() };
+const SSE: Sse = unsafe { Sse::new_unchecked() };
+const SSE2: Sse2 = unsafe { Sse2::new_unchecked() };
+
+/// # Safety
+/// The CPU supports the AVX-512 features of pulp's `V4` (F, BW, CD, DQ, VL) and AVX2/FMA.
+#[target_feature(enable = "avx512f,avx512bw,avx512cd,avx512dq,avx512vl,avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
+pub(super) unsafe fn run_avx512<K: Kernel>(k: K) -> K::Output {
+    k.run::<F32x16>()
+}
+
+/// # Safety
+/// The CPU supports AVX2 and FMA (pulp's `V3`).
+#[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
+pub(super) unsafe fn run_avx2<K: Kernel>(k: K) -> K::Output {
+    k.run::<F32x8>()
+}
+
+/// SSE2 is part of every x86-64 CPU.
+pub(super) fn run_sse2<K: Kernel>(k: K) -> K::Output {
+    k.run::<F32x4>()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Operators shared by the three lane types
+
+macro_rules! binops {
+    ($t:ident, $add:expr, $sub:expr, $mul:expr, $div:expr) => {
+        impl Add for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn add(self, o: $t) -> $t {
+                $t($add(self.0, o.0))
+            }
+        }
+        impl Sub for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn sub(self, o: $t) -> $t {
+                $t($sub(self.0, o.0))
+            }
+        }
+        impl Mul for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn mul(self, o: $t) -> $t {
+                $t($mul(self.0, o.0))
+            }
+        }
+        impl Div for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn div(self, o: $t) -> $t {
+                $t($div(self.0, o.0))
+            }
+        }
+        impl Neg for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn neg(self) -> $t {
+                self.flip(<$t as Real>::c(-0.0))
+            }
+        }
+        impl AddAssign for $t {
+            #[inline(always)]
+            fn add_assign(&mut self, o: $t) {
+                *self = *self + o;
+            }
+        }
+        impl SubAssign for $t {
+            #[inline(always)]
+            fn sub_assign(&mut self, o: $t) {
+                *self = *self - o;
+            }
+        }
+        impl MulAssign for $t {
+            #[inline(always)]
+            fn mul_assign(&mut self, o: $t) {
+                *self = *self * o;
+            }
+        }
+        impl DivAssign for $t {
+            #[inline(always)]
+            fn div_assign(&mut self, o: $t) {
+                *self = *self / o;
+            }
+        }
+        impl std::fmt::Debug for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.debug_list().entries((0..<$t as Real>::LANES).map(|i| self.lane(i))).finish()
+            }
+        }
+    };
+}
+
+/// The elementary functions of a lane type, from the polynomials of `poly`.
+macro_rules! elementary {
+    () => {
+        #[inline(always)]
+        fn exp(self) -> Self {
+            super::poly::exp(self)
+        }
+        #[inline(always)]
+        fn ln(self) -> Self {
+            super::poly::ln(self)
+        }
+        #[inline(always)]
+        fn powf(self, e: Self) -> Self {
+            super::poly::powf(self, e)
+        }
+        #[inline(always)]
+        fn sin_cos(self) -> (Self, Self) {
+            super::poly::sin_cos(self)
+        }
+        #[inline(always)]
+        fn atan2(self, x: Self) -> Self {
+            super::poly::atan2(self, x)
+        }
+        #[inline(always)]
+        fn atan(self) -> Self {
+            super::poly::atan(self)
+        }
+        #[inline(always)]
+        fn acos(self) -> Self {
+            super::poly::acos(self)
+        }
+        #[inline(always)]
+        fn asin(self) -> Self {
+            super::poly::asin(self)
+        }
+        #[inline(always)]
+        fn erf(self) -> Self {
+            super::poly::erf(self)
+        }
+        #[inline(always)]
+        fn erfc(self) -> Self {
+            super::poly::erfc(self)
+        }
+        #[inline(always)]
+        fn erfinv(self) -> Self {
+            super::poly::erfinv(self)
+        }
+    };
+}
+
+// ---------------------------------------------------------------------------------------------
+// AVX-512: sixteen lanes, bit masks
+
+/// Sixteen f32 lanes (AVX-512).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct F32x16(__m512);
+
+/// A mask of sixteen lanes, one bit each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct M16(u16);
+
+impl BitAnd for M16 {
+    type Output = M16;
+    #[inline(always)]
+    fn bitand(self, o: M16) -> M16 {
+        M16(self.0 & o.0)
+    }
+}
+impl BitOr for M16 {
+    type Output = M16;
+    #[inline(always)]
+    fn bitor(self, o: M16) -> M16 {
+        M16(self.0 | o.0)
+    }
+}
+impl BitXor for M16 {
+    type Output = M16;
+    #[inline(always)]
+    fn bitxor(self, o: M16) -> M16 {
+        M16(self.0 ^ o.0)
+    }
+}
+impl Not for M16 {
+    type Output = M16;
+    #[inline(always)]
+    fn not(self) -> M16 {
+        M16(!self.0)
+    }
+}
+impl Mask for M16 {
+    #[inline(always)]
+    fn splat(b: bool) -> M16 {
+        M16(if b { 0xffff } else { 0 })
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0 != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.0 == 0xffff
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> bool {
+        self.0 >> i & 1 == 1
+    }
+}
+
+impl F32x16 {
+    #[inline(always)]
+    fn cmp<const P: i32>(self, o: F32x16) -> M16 {
+        M16(T4.avx512f._mm512_cmp_ps_mask::<P>(self.0, o.0))
+    }
+    #[inline(always)]
+    fn bits(self) -> __m512i {
+        T4.avx512f._mm512_castps_si512(self.0)
+    }
+    #[inline(always)]
+    fn from_bits(b: __m512i) -> F32x16 {
+        F32x16(T4.avx512f._mm512_castsi512_ps(b))
+    }
+    /// `self` with the sign bits of `s` toggled.
+    #[inline(always)]
+    fn flip(self, s: F32x16) -> F32x16 {
+        F32x16::from_bits(T4.avx512f._mm512_xor_si512(self.bits(), s.bits()))
+    }
+    #[inline(always)]
+    fn array(self) -> [f32; 16] {
+        // SAFETY: same size, every bit pattern valid.
+        unsafe { std::mem::transmute(self.0) }
+    }
+}
+
+binops!(
+    F32x16,
+    |a, b| T4.avx512f._mm512_add_ps(a, b),
+    |a, b| T4.avx512f._mm512_sub_ps(a, b),
+    |a, b| T4.avx512f._mm512_mul_ps(a, b),
+    |a, b| T4.avx512f._mm512_div_ps(a, b)
+);
+
+impl Real for F32x16 {
+    type Mask = M16;
+    const LANES: usize = 16;
+    const EPSILON: f64 = f32::EPSILON as f64;
+
+    #[inline(always)]
+    fn c(v: f64) -> F32x16 {
+        F32x16(T4.avx512f._mm512_set1_ps(v as f32))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.array()[i] as f64
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> F32x16 {
+        let a: [f32; 16] = std::array::from_fn(|i| f(i) as f32);
+        F32x16::load(&a)
+    }
+    #[inline(always)]
+    fn load(s: &[f32]) -> F32x16 {
+        let s = &s[..16];
+        // SAFETY: 16 readable floats.
+        F32x16(unsafe { T4.avx512f._mm512_loadu_ps(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f32]) {
+        let s = &mut s[..16];
+        // SAFETY: 16 writable floats.
+        unsafe { T4.avx512f._mm512_storeu_ps(s.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: F32x16, b: F32x16) -> F32x16 {
+        F32x16(T4.avx512f._mm512_fmadd_ps(self.0, a.0, b.0))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F32x16 {
+        F32x16(T4.avx512f._mm512_sqrt_ps(self.0))
+    }
+    #[inline(always)]
+    fn abs(self) -> F32x16 {
+        F32x16(T4.avx512f._mm512_abs_ps(self.0))
+    }
+    #[inline(always)]
+    fn min(self, o: F32x16) -> F32x16 {
+        F32x16(T4.avx512f._mm512_min_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn max(self, o: F32x16) -> F32x16 {
+        F32x16(T4.avx512f._mm512_max_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn floor(self) -> F32x16 {
+        F32x16(T4.avx512f._mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(self.0))
+    }
+    #[inline(always)]
+    fn copysign(self, sign: F32x16) -> F32x16 {
+        let s = T4.avx512f._mm512_and_si512(sign.bits(), T4.avx512f._mm512_set1_epi32(i32::MIN));
+        F32x16::from_bits(T4.avx512f._mm512_or_si512(self.abs().bits(), s))
+    }
+    #[inline(always)]
+    fn lt(self, o: F32x16) -> M16 {
+        self.cmp::<_CMP_LT_OQ>(o)
+    }
+    #[inline(always)]
+    fn le(self, o: F32x16) -> M16 {
+        self.cmp::<_CMP_LE_OQ>(o)
+    }
+    #[inline(always)]
+    fn gt(self, o: F32x16) -> M16 {
+        self.cmp::<_CMP_GT_OQ>(o)
+    }
+    #[inline(always)]
+    fn ge(self, o: F32x16) -> M16 {
+        self.cmp::<_CMP_GE_OQ>(o)
+    }
+    #[inline(always)]
+    fn eq(self, o: F32x16) -> M16 {
+        self.cmp::<_CMP_EQ_OQ>(o)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> M16 {
+        self.abs().cmp::<_CMP_LE_OQ>(F32x16::c(f32::MAX as f64))
+    }
+    #[inline(always)]
+    fn is_nan(self) -> M16 {
+        self.cmp::<_CMP_UNORD_Q>(self)
+    }
+    #[inline(always)]
+    fn select(m: M16, a: F32x16, b: F32x16) -> F32x16 {
+        F32x16(T4.avx512f._mm512_mask_blend_ps(m.0, b.0, a.0))
+    }
+    #[inline(always)]
+    fn gather(table: &[f32], idx: F32x16) -> F32x16 {
+        if table.is_empty() {
+            return F32x16::zero();
+        }
+        let hi = F32x16::c((table.len() - 1) as f64);
+        // max(idx, 0) maps NaN to 0; the clamp keeps every index inside the table.
+        let i = T4.avx512f._mm512_cvttps_epi32(idx.max(F32x16::zero()).min(hi).0);
+        // SAFETY: every index lies in [0, len); the table is at most 2^24 long (f32 indices).
+        F32x16(unsafe { T4.avx512f._mm512_i32gather_ps::<4>(i, table.as_ptr()) })
+    }
+    elementary!();
+}
+
+impl Lanes for F32x16 {
+    #[inline(always)]
+    fn round(self) -> F32x16 {
+        F32x16(T4.avx512f._mm512_roundscale_ps::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(self.0))
+    }
+    #[inline(always)]
+    fn exp2i(n: F32x16) -> F32x16 {
+        let i = T4.avx512f._mm512_cvttps_epi32(n.0);
+        let e = T4.avx512f._mm512_add_epi32(i, T4.avx512f._mm512_set1_epi32(127));
+        F32x16::from_bits(T4.avx512f._mm512_slli_epi32::<23>(e))
+    }
+    #[inline(always)]
+    fn frexp(self) -> (F32x16, F32x16) {
+        let b = self.bits();
+        let e = T4.avx512f._mm512_srli_epi32::<23>(b);
+        let e = T4.avx512f._mm512_sub_epi32(e, T4.avx512f._mm512_set1_epi32(127));
+        let m = T4.avx512f._mm512_or_si512(
+            T4.avx512f._mm512_and_si512(b, T4.avx512f._mm512_set1_epi32(0x007f_ffff)),
+            T4.avx512f._mm512_set1_epi32(0x3f80_0000),
+        );
+        (F32x16::from_bits(m), F32x16(T4.avx512f._mm512_cvtepi32_ps(e)))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// AVX2 and SSE2: vector masks
+
+macro_rules! vector_mask {
+    ($m:ident, $v:ty, $and:expr, $or:expr, $xor:expr, $movemask:expr, $ones:expr, $zero:expr, $full:expr) => {
+        #[derive(Clone, Copy)]
+        #[repr(transparent)]
+        pub struct $m($v);
+        impl BitAnd for $m {
+            type Output = $m;
+            #[inline(always)]
+            fn bitand(self, o: $m) -> $m {
+                $m($and(self.0, o.0))
+            }
+        }
+        impl BitOr for $m {
+            type Output = $m;
+            #[inline(always)]
+            fn bitor(self, o: $m) -> $m {
+                $m($or(self.0, o.0))
+            }
+        }
+        impl BitXor for $m {
+            type Output = $m;
+            #[inline(always)]
+            fn bitxor(self, o: $m) -> $m {
+                $m($xor(self.0, o.0))
+            }
+        }
+        impl Not for $m {
+            type Output = $m;
+            #[inline(always)]
+            fn not(self) -> $m {
+                $m($xor(self.0, $ones()))
+            }
+        }
+        impl std::fmt::Debug for $m {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "{:#b}", $movemask(self.0))
+            }
+        }
+        impl Mask for $m {
+            #[inline(always)]
+            fn splat(b: bool) -> $m {
+                $m(if b { $ones() } else { $zero() })
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                $movemask(self.0) != 0
+            }
+            #[inline(always)]
+            fn all(self) -> bool {
+                $movemask(self.0) == $full
+            }
+            #[inline(always)]
+            fn lane(self, i: usize) -> bool {
+                $movemask(self.0) >> i & 1 == 1
+            }
+        }
+    };
+}
+
+/// Eight f32 lanes (AVX2 and FMA).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct F32x8(__m256);
+
+vector_mask!(
+    M8,
+    __m256,
+    |a, b| T3.avx._mm256_and_ps(a, b),
+    |a, b| T3.avx._mm256_or_ps(a, b),
+    |a, b| T3.avx._mm256_xor_ps(a, b),
+    |a| T3.avx._mm256_movemask_ps(a),
+    || T3.avx._mm256_castsi256_ps(T3.avx._mm256_set1_epi32(-1)),
+    || T3.avx._mm256_setzero_ps(),
+    0xff
+);
+
+impl F32x8 {
+    #[inline(always)]
+    fn cmp<const P: i32>(self, o: F32x8) -> M8 {
+        M8(T3.avx._mm256_cmp_ps::<P>(self.0, o.0))
+    }
+    #[inline(always)]
+    fn bits(self) -> __m256i {
+        T3.avx._mm256_castps_si256(self.0)
+    }
+    #[inline(always)]
+    fn from_bits(b: __m256i) -> F32x8 {
+        F32x8(T3.avx._mm256_castsi256_ps(b))
+    }
+    #[inline(always)]
+    fn flip(self, s: F32x8) -> F32x8 {
+        F32x8(T3.avx._mm256_xor_ps(self.0, s.0))
+    }
+    #[inline(always)]
+    fn array(self) -> [f32; 8] {
+        // SAFETY: same size, every bit pattern valid.
+        unsafe { std::mem::transmute(self.0) }
+    }
+}
+
+binops!(
+    F32x8,
+    |a, b| T3.avx._mm256_add_ps(a, b),
+    |a, b| T3.avx._mm256_sub_ps(a, b),
+    |a, b| T3.avx._mm256_mul_ps(a, b),
+    |a, b| T3.avx._mm256_div_ps(a, b)
+);
+
+impl Real for F32x8 {
+    type Mask = M8;
+    const LANES: usize = 8;
+    const EPSILON: f64 = f32::EPSILON as f64;
+
+    #[inline(always)]
+    fn c(v: f64) -> F32x8 {
+        F32x8(T3.avx._mm256_set1_ps(v as f32))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.array()[i] as f64
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> F32x8 {
+        let a: [f32; 8] = std::array::from_fn(|i| f(i) as f32);
+        F32x8::load(&a)
+    }
+    #[inline(always)]
+    fn load(s: &[f32]) -> F32x8 {
+        let s = &s[..8];
+        // SAFETY: 8 readable floats.
+        F32x8(unsafe { T3.avx._mm256_loadu_ps(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f32]) {
+        let s = &mut s[..8];
+        // SAFETY: 8 writable floats.
+        unsafe { T3.avx._mm256_storeu_ps(s.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: F32x8, b: F32x8) -> F32x8 {
+        F32x8(T3.fma._mm256_fmadd_ps(self.0, a.0, b.0))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F32x8 {
+        F32x8(T3.avx._mm256_sqrt_ps(self.0))
+    }
+    #[inline(always)]
+    fn abs(self) -> F32x8 {
+        F32x8(T3.avx._mm256_andnot_ps(T3.avx._mm256_set1_ps(-0.0), self.0))
+    }
+    #[inline(always)]
+    fn min(self, o: F32x8) -> F32x8 {
+        F32x8(T3.avx._mm256_min_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn max(self, o: F32x8) -> F32x8 {
+        F32x8(T3.avx._mm256_max_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn floor(self) -> F32x8 {
+        F32x8(T3.avx._mm256_floor_ps(self.0))
+    }
+    #[inline(always)]
+    fn copysign(self, sign: F32x8) -> F32x8 {
+        let m = T3.avx._mm256_set1_ps(-0.0);
+        F32x8(T3.avx._mm256_or_ps(T3.avx._mm256_andnot_ps(m, self.0), T3.avx._mm256_and_ps(m, sign.0)))
+    }
+    #[inline(always)]
+    fn lt(self, o: F32x8) -> M8 {
+        self.cmp::<_CMP_LT_OQ>(o)
+    }
+    #[inline(always)]
+    fn le(self, o: F32x8) -> M8 {
+        self.cmp::<_CMP_LE_OQ>(o)
+    }
+    #[inline(always)]
+    fn gt(self, o: F32x8) -> M8 {
+        self.cmp::<_CMP_GT_OQ>(o)
+    }
+    #[inline(always)]
+    fn ge(self, o: F32x8) -> M8 {
+        self.cmp::<_CMP_GE_OQ>(o)
+    }
+    #[inline(always)]
+    fn eq(self, o: F32x8) -> M8 {
+        self.cmp::<_CMP_EQ_OQ>(o)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> M8 {
+        self.abs().cmp::<_CMP_LE_OQ>(F32x8::c(f32::MAX as f64))
+    }
+    #[inline(always)]
+    fn is_nan(self) -> M8 {
+        self.cmp::<_CMP_UNORD_Q>(self)
+    }
+    #[inline(always)]
+    fn select(m: M8, a: F32x8, b: F32x8) -> F32x8 {
+        F32x8(T3.avx._mm256_blendv_ps(b.0, a.0, m.0))
+    }
+    #[inline(always)]
+    fn gather(table: &[f32], idx: F32x8) -> F32x8 {
+        if table.is_empty() {
+            return F32x8::zero();
+        }
+        let hi = F32x8::c((table.len() - 1) as f64);
+        let i = T3.avx._mm256_cvttps_epi32(idx.max(F32x8::zero()).min(hi).0);
+        // SAFETY: every index lies in [0, len).
+        F32x8(unsafe { T3.avx2._mm256_i32gather_ps::<4>(table.as_ptr(), i) })
+    }
+    elementary!();
+}
+
+impl Lanes for F32x8 {
+    #[inline(always)]
+    fn round(self) -> F32x8 {
+        F32x8(T3.avx._mm256_round_ps::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(self.0))
+    }
+    #[inline(always)]
+    fn exp2i(n: F32x8) -> F32x8 {
+        let i = T3.avx._mm256_cvttps_epi32(n.0);
+        let e = T3.avx2._mm256_add_epi32(i, T3.avx._mm256_set1_epi32(127));
+        F32x8::from_bits(T3.avx2._mm256_slli_epi32::<23>(e))
+    }
+    #[inline(always)]
+    fn frexp(self) -> (F32x8, F32x8) {
+        let b = self.bits();
+        let e = T3.avx2._mm256_sub_epi32(T3.avx2._mm256_srli_epi32::<23>(b), T3.avx._mm256_set1_epi32(127));
+        let m = T3.avx2._mm256_or_si256(
+            T3.avx2._mm256_and_si256(b, T3.avx._mm256_set1_epi32(0x007f_ffff)),
+            T3.avx._mm256_set1_epi32(0x3f80_0000),
+        );
+        (F32x8::from_bits(m), F32x8(T3.avx._mm256_cvtepi32_ps(e)))
+    }
+}
+
+/// Four f32 lanes (SSE2).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct F32x4(__m128);
+
+vector_mask!(
+    M4,
+    __m128,
+    |a, b| SSE._mm_and_ps(a, b),
+    |a, b| SSE._mm_or_ps(a, b),
+    |a, b| SSE._mm_xor_ps(a, b),
+    |a| SSE._mm_movemask_ps(a),
+    || SSE2._mm_castsi128_ps(SSE2._mm_set1_epi32(-1)),
+    || SSE._mm_setzero_ps(),
+    0xf
+);
+
+impl F32x4 {
+    #[inline(always)]
+    fn bits(self) -> __m128i {
+        SSE2._mm_castps_si128(self.0)
+    }
+    #[inline(always)]
+    fn from_bits(b: __m128i) -> F32x4 {
+        F32x4(SSE2._mm_castsi128_ps(b))
+    }
+    #[inline(always)]
+    fn flip(self, s: F32x4) -> F32x4 {
+        F32x4(SSE._mm_xor_ps(self.0, s.0))
+    }
+    #[inline(always)]
+    fn array(self) -> [f32; 4] {
+        // SAFETY: same size, every bit pattern valid.
+        unsafe { std::mem::transmute(self.0) }
+    }
+    /// The lanes converted to integers and back, rounding as `cvt` does (truncating or to
+    /// nearest); lanes of magnitude 2^23 or more are integers already and kept.
+    #[inline(always)]
+    fn integral(self, rounded: __m128i) -> F32x4 {
+        let r = F32x4(SSE2._mm_cvtepi32_ps(rounded));
+        F32x4::select(self.abs().lt(F32x4::c(8_388_608.0)), r, self)
+    }
+}
+
+binops!(
+    F32x4,
+    |a, b| SSE._mm_add_ps(a, b),
+    |a, b| SSE._mm_sub_ps(a, b),
+    |a, b| SSE._mm_mul_ps(a, b),
+    |a, b| SSE._mm_div_ps(a, b)
+);
+
+impl Real for F32x4 {
+    type Mask = M4;
+    const LANES: usize = 4;
+    const EPSILON: f64 = f32::EPSILON as f64;
+
+    #[inline(always)]
+    fn c(v: f64) -> F32x4 {
+        F32x4(SSE._mm_set1_ps(v as f32))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.array()[i] as f64
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> F32x4 {
+        let a: [f32; 4] = std::array::from_fn(|i| f(i) as f32);
+        F32x4::load(&a)
+    }
+    #[inline(always)]
+    fn load(s: &[f32]) -> F32x4 {
+        let s = &s[..4];
+        // SAFETY: 4 readable floats.
+        F32x4(unsafe { SSE._mm_loadu_ps(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f32]) {
+        let s = &mut s[..4];
+        // SAFETY: 4 writable floats.
+        unsafe { SSE._mm_storeu_ps(s.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: F32x4, b: F32x4) -> F32x4 {
+        // No FMA at this level: a separately rounded product and sum.
+        self * a + b
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F32x4 {
+        F32x4(SSE._mm_sqrt_ps(self.0))
+    }
+    #[inline(always)]
+    fn abs(self) -> F32x4 {
+        F32x4(SSE._mm_andnot_ps(SSE._mm_set1_ps(-0.0), self.0))
+    }
+    #[inline(always)]
+    fn min(self, o: F32x4) -> F32x4 {
+        F32x4(SSE._mm_min_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn max(self, o: F32x4) -> F32x4 {
+        F32x4(SSE._mm_max_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn floor(self) -> F32x4 {
+        // SSE2 has no rounding instruction: truncate, then step down where that rounded up.
+        let t = self.integral(SSE2._mm_cvttps_epi32(self.0));
+        t - F32x4::one().keep(t.gt(self))
+    }
+    #[inline(always)]
+    fn copysign(self, sign: F32x4) -> F32x4 {
+        let m = SSE._mm_set1_ps(-0.0);
+        F32x4(SSE._mm_or_ps(SSE._mm_andnot_ps(m, self.0), SSE._mm_and_ps(m, sign.0)))
+    }
+    #[inline(always)]
+    fn lt(self, o: F32x4) -> M4 {
+        M4(SSE._mm_cmplt_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn le(self, o: F32x4) -> M4 {
+        M4(SSE._mm_cmple_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn gt(self, o: F32x4) -> M4 {
+        M4(SSE._mm_cmpgt_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn ge(self, o: F32x4) -> M4 {
+        M4(SSE._mm_cmpge_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn eq(self, o: F32x4) -> M4 {
+        M4(SSE._mm_cmpeq_ps(self.0, o.0))
+    }
+    #[inline(always)]
+    fn is_finite(self) -> M4 {
+        M4(SSE._mm_cmple_ps(self.abs().0, SSE._mm_set1_ps(f32::MAX)))
+    }
+    #[inline(always)]
+    fn is_nan(self) -> M4 {
+        M4(SSE._mm_cmpunord_ps(self.0, self.0))
+    }
+    #[inline(always)]
+    fn select(m: M4, a: F32x4, b: F32x4) -> F32x4 {
+        F32x4(SSE._mm_or_ps(SSE._mm_and_ps(m.0, a.0), SSE._mm_andnot_ps(m.0, b.0)))
+    }
+    #[inline(always)]
+    fn gather(table: &[f32], idx: F32x4) -> F32x4 {
+        let a = idx.array();
+        let n = table.len();
+        let at = |v: f32| if n == 0 { 0.0 } else { table[(v.max(0.0) as usize).min(n - 1)] };
+        F32x4(SSE._mm_set_ps(at(a[3]), at(a[2]), at(a[1]), at(a[0])))
+    }
+    elementary!();
+}
+
+impl Lanes for F32x4 {
+    #[inline(always)]
+    fn round(self) -> F32x4 {
+        // cvtps2dq rounds to nearest even in the default rounding mode.
+        self.integral(SSE2._mm_cvtps_epi32(self.0))
+    }
+    #[inline(always)]
+    fn exp2i(n: F32x4) -> F32x4 {
+        let i = SSE2._mm_cvttps_epi32(n.0);
+        let e = SSE2._mm_add_epi32(i, SSE2._mm_set1_epi32(127));
+        F32x4::from_bits(SSE2._mm_slli_epi32::<23>(e))
+    }
+    #[inline(always)]
+    fn frexp(self) -> (F32x4, F32x4) {
+        let b = self.bits();
+        let e = SSE2._mm_sub_epi32(SSE2._mm_srli_epi32::<23>(b), SSE2._mm_set1_epi32(127));
+        let m = SSE2._mm_or_si128(
+            SSE2._mm_and_si128(b, SSE2._mm_set1_epi32(0x007f_ffff)),
+            SSE2._mm_set1_epi32(0x3f80_0000),
+        );
+        (F32x4::from_bits(m), F32x4(SSE2._mm_cvtepi32_ps(e)))
+    }
+}
