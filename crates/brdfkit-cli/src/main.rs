@@ -45,6 +45,10 @@ enum Command {
     Tabulate(cmd::tabulate::Args),
     /// Generate MERL tables of randomised analytic materials, with a manifest
     Synth(cmd::synth::Args),
+    /// Fit a model to measured data or a material, or rank every built-in model
+    Fit(cmd::fit::Args),
+    /// Write a material for Mitsuba 3 or pbrt-v4
+    Export(cmd::export::Args),
 }
 
 fn main() {
@@ -72,6 +76,8 @@ fn main() {
         Command::Gallery(a) => cmd::gallery::run(a),
         Command::Tabulate(a) => cmd::tabulate::run(a),
         Command::Synth(a) => cmd::synth::run(a),
+        Command::Fit(a) => cmd::fit::run(a),
+        Command::Export(a) => cmd::export::run(a),
     };
     common::finish(result);
 }

@@ -17,7 +17,9 @@
 //!   precision.
 //!
 //! Skipped: MERL bins marked missing (negative), pairs with a direction at or below the horizon,
-//! values that are NaN, infinite or negative.
+//! values that are NaN or infinite (and, from a material, negative). A negative channel of an
+//! irregular sample is kept: it is a measured colour outside the RGB gamut (the Cornell spectra
+//! of saturated materials give some), not a marker.
 
 use crate::FitError;
 use brdfkit::measured::merl::{self, Bin, MerlTable, PHI_D_RES, SCALE, THETA_D_RES, THETA_H_RES};
@@ -36,7 +38,7 @@ pub struct Skipped {
     pub missing: usize,
     /// A direction at or below the horizon.
     pub below_horizon: usize,
-    /// A value NaN, infinite or negative.
+    /// A value NaN or infinite (or negative, from a material).
     pub invalid_value: usize,
 }
 
@@ -48,7 +50,7 @@ impl Skipped {
     /// "N skipped (a missing, b below the horizon, c NaN or negative)".
     pub fn describe(&self) -> String {
         format!(
-            "{} skipped ({} missing, {} below the horizon, {} NaN, infinite or negative)",
+            "{} skipped ({} missing, {} below the horizon, {} NaN or infinite)",
             self.total(),
             self.missing,
             self.below_horizon,
@@ -316,7 +318,8 @@ fn from_irregular(d: &Arc<IrregularSamples>) -> (SampleSet, usize, Skipped) {
         .zip(d.values())
         .map(|(p, v)| {
             let Some((wo, wi)) = directions_of_point(*p) else { return Outcome::Below };
-            if !(v.0.iter().all(|c| c.is_finite() && *c >= 0.0)) {
+            // A negative channel is a measured colour outside the RGB gamut, not a marker.
+            if !v.is_finite() {
                 return Outcome::Invalid;
             }
             Outcome::Sample(wo, wi, *v, 1.0)

@@ -45,7 +45,8 @@ pub struct FitOptions {
     pub fit_samples: usize,
     /// How many of the best starts are refined.
     pub refine: usize,
-    /// Residual evaluations allowed per minimisation, in units of (parameters + 1).
+    /// Residual evaluations allowed per minimisation besides those of the Jacobians, in units of
+    /// (parameters + 1): about that many iterations per parameter.
     pub coarse_patience: usize,
     pub fine_patience: usize,
 }
@@ -54,14 +55,14 @@ impl Default for FitOptions {
     fn default() -> FitOptions {
         FitOptions {
             metric: Metric::Ngan,
-            deterministic_starts: 6,
+            deterministic_starts: 4,
             random_starts: 2,
             seed: 0,
-            coarse_samples: 4096,
-            fit_samples: 65536,
-            refine: 2,
-            coarse_patience: 20,
-            fine_patience: 40,
+            coarse_samples: 2048,
+            fit_samples: 32768,
+            refine: 1,
+            coarse_patience: 6,
+            fine_patience: 3,
         }
     }
 }
@@ -224,7 +225,7 @@ fn max_albedo(p: &Problem, x: &[f64]) -> Result<f64, FitError> {
 pub const ENERGY_CHECK_FROM: f64 = 0.9;
 
 /// Albedo accepted after the penalised minimisation (the penalty aims at `ENERGY_LIMIT`).
-const ENERGY_ACCEPT: f64 = 0.997;
+const ENERGY_ACCEPT: f64 = 0.985;
 
 /// One minimisation with the energy constraint enforced; None if it cannot be met.
 fn minimise_feasible(
@@ -289,46 +290,47 @@ fn solve_mode(
         }
     };
     let x0s: Vec<Vec<f64>> = starts.iter().map(|u| to_problem(template.start_point(u))).collect();
-    let coarse_runs: Vec<Result<Option<(Solution, usize)>, FitError>> = x0s
+    // Coarse minimisations without the energy constraint (its albedo estimates cost more than
+    // the data at this size); the constraint is enforced in the refinement.
+    let coarse_runs: Vec<Result<(Solution, usize), FitError>> = x0s
         .par_iter()
         .enumerate()
-        .map(|(i, x0)| Ok(minimise_feasible(&pa, &method, x0, opts.coarse_patience, evaluations)?.map(|s| (s, i))))
+        .map(|(i, x0)| Ok((solve::minimise(&pa, &method, x0, opts.coarse_patience)?, i)))
         .collect();
-    let mut found = Vec::new();
-    for r in coarse_runs {
-        if let Some(s) = r? {
-            found.push(s);
-        }
-    }
+    let mut found = coarse_runs.into_iter().collect::<Result<Vec<_>, _>>()?;
     evaluations.fetch_add(pa.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
-    if found.is_empty() {
-        return Err(FitError::new(
-            "no start led to a material that conserves energy (albedo <= 1): narrow the template's bounds",
-        ));
-    }
     found.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
-    found.truncate(opts.refine.max(1));
     if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
         eprintln!("coarse: {} evals, costs {:?}", pa.evaluations.load(Ordering::Relaxed), found.iter().map(|f| f.0.cost).collect::<Vec<_>>());
     }
+    // Refine the best `refine` coarse minima, the next ones if none of them can be made to
+    // conserve energy.
     let pb = Problem::new(template, fine, opts.metric, mode);
-    let fine_runs: Vec<Result<Option<(Solution, usize)>, FitError>> = found
-        .par_iter()
-        .map(|(s, i)| Ok(minimise_feasible(&pb, &method, &s.x, opts.fine_patience, evaluations)?.map(|f| (f, *i))))
-        .collect();
-    evaluations.fetch_add(pb.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
     let mut best: Option<(Solution, usize)> = None;
-    for r in fine_runs {
-        if let Some((s, i)) = r?
-            && best.as_ref().is_none_or(|b| s.cost < b.0.cost)
-        {
-            best = Some((s, i));
+    for batch in found.chunks(opts.refine.max(1)) {
+        let runs: Vec<Result<Option<(Solution, usize)>, FitError>> = batch
+            .par_iter()
+            .map(|(s, i)| Ok(minimise_feasible(&pb, &method, &s.x, opts.fine_patience, evaluations)?.map(|f| (f, *i))))
+            .collect();
+        for r in runs {
+            if let Some((s, i)) = r?
+                && best.as_ref().is_none_or(|b| s.cost < b.0.cost)
+            {
+                best = Some((s, i));
+            }
+        }
+        if best.is_some() {
+            break;
         }
     }
-    // A coarse minimum that refinement could not keep feasible: fall back to it as it is.
-    let (s, i) = match best {
-        Some(b) => b,
-        None => found.swap_remove(0),
+    evaluations.fetch_add(pb.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
+    if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
+        eprintln!("fine: {} evals, cost {:?}", pb.evaluations.load(Ordering::Relaxed), best.as_ref().map(|b| b.0.cost));
+    }
+    let Some((s, i)) = best else {
+        return Err(FitError::new(
+            "no start led to a material that conserves energy (albedo <= 1): narrow the template's bounds",
+        ));
     };
     Ok(Solved { x: s.x, start: x0s[i].clone() })
 }
@@ -374,7 +376,7 @@ pub fn fit(data: &Data, template: &Template, opts: &FitOptions) -> Result<FitRes
     let copts = CheckOptions::default();
     let mut checks = vec![validation::check_finite(&bsdf, &copts)];
     // The energy test of `brdfkit check` (100,000 samples at each of 21 directions) where the
-    // fit's own estimate (1,024 stratified samples a direction, good to about 1%) comes within
+    // fit's own estimate (256 stratified samples a direction, good to about 1%) comes within
     // 10% of the bound; below that it cannot fail.
     if max_albedo > ENERGY_CHECK_FROM {
         checks.push(validation::check_energy(&bsdf, &copts));

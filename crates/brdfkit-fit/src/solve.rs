@@ -34,8 +34,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Polar angles (degrees) of the outgoing directions at which the energy constraint holds (the
 /// directions of `brdfkit check`'s energy test), at azimuths 0 and 90 degrees.
 pub const ENERGY_THETA_O: [f64; 7] = [0.0, 20.0, 40.0, 60.0, 75.0, 85.0, 89.0];
-/// Samples per albedo estimate.
-pub const ALBEDO_SAMPLES: usize = 1024;
+/// Samples per albedo estimate (a 16 x 16 stratified grid).
+pub const ALBEDO_SAMPLES: usize = 256;
 
 /// The logistic map of the bounds.
 #[inline]
@@ -183,9 +183,9 @@ impl<'a> Problem<'a> {
     }
 }
 
-/// The largest albedo the penalty allows (below 1 to leave room for the Monte Carlo noise of
-/// `brdfkit check`'s energy test).
-pub const ENERGY_LIMIT: f64 = 0.995;
+/// The largest albedo the penalty allows (below 1 to leave room for the error of the estimate,
+/// about 1% for glossy lobes, and the noise of `brdfkit check`'s energy test).
+pub const ENERGY_LIMIT: f64 = 0.98;
 
 /// The directions of the energy constraint.
 pub fn energy_directions() -> &'static [Vec3] {
@@ -358,7 +358,7 @@ pub fn minimise(p: &Problem, method: &dyn JacobianMethod, x0: &[f64], patience: 
     let failed = std::sync::Mutex::new(None);
     let lm = Lm { problem: p, method, u: DVector::from_vec(p.u_of(x0)), failed: &failed };
     let solver =
-        LevenbergMarquardt::new().with_patience(patience.max(1)).with_ftol(1e-9).with_xtol(1e-9).with_gtol(1e-9);
+        LevenbergMarquardt::new().with_patience(patience.max(1)).with_ftol(1e-7).with_xtol(1e-7).with_gtol(1e-7);
     let (lm, _report) = solver.minimize(lm);
     let u = lm.u;
     if let Some(e) = failed.into_inner().unwrap_or_else(|p| p.into_inner()) {

@@ -11,10 +11,21 @@ pub struct Args {
     /// Also print an example description of each model
     #[arg(long)]
     examples: bool,
+    /// Print the built-in templates of `brdfkit fit` instead
+    #[arg(long, conflicts_with = "examples")]
+    templates: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let mut out = common::stdout();
+    if a.templates {
+        writeln!(out, "Templates of `brdfkit fit --model NAME` (\"?\": fitted over the field's range; {{\"fit\":[lo,hi]}}: within bounds):")?;
+        for (name, what, json) in brdfkit_fit::template::BUILTIN {
+            writeln!(out, "  {name:<18} {what}")?;
+            writeln!(out, "      {json}")?;
+        }
+        return common::flush(out);
+    }
     writeln!(out, "Models (the \"type\" of a material description):")?;
     for m in MODELS {
         writeln!(out, "  {:<22} {}", m.name, m.summary)?;

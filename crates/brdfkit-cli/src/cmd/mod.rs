@@ -2,6 +2,8 @@ pub mod albedo;
 pub mod bench;
 pub mod check;
 pub mod eval;
+pub mod export;
+pub mod fit;
 pub mod gallery;
 pub mod list;
 pub mod plot;
