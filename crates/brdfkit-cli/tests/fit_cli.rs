@@ -142,7 +142,10 @@ fn all_models_ranks_a_file_and_a_folder() {
     let errors: Vec<f64> = rows[1..].iter().map(|r| r.split_whitespace().nth(2).unwrap().parse().unwrap()).collect();
     assert!(errors.windows(2).all(|w| w[0] <= w[1]), "sorted by error: {s}");
     let best = rows[1].split_whitespace().nth(1).unwrap();
-    assert!(["ggx", "beckmann", "cook-torrance"].contains(&best), "a GGX plastic is best fitted by a microfacet lobe: {s}");
+    assert!(
+        ["ggx", "beckmann", "cook-torrance"].contains(&best),
+        "a GGX plastic is best fitted by a microfacet lobe: {s}"
+    );
     let c = ok(&brdfkit(&["fit", db.to_str().unwrap(), "--all-models", "--csv", "-q"]));
     let lines: Vec<&str> = c.lines().collect();
     assert_eq!(lines[0], "data,rank,model,metric,error,seconds,parameters,material");
@@ -191,7 +194,12 @@ fn bad_input_is_one_line_and_exit_2() {
         "are empty",
     );
     one_line_error(
-        &brdfkit(&["fit", d, "--model", r#"{"type":"phong","diffuse":0.1,"specular":0.1,"exponent":10,"ambient":"?"}"#]),
+        &brdfkit(&[
+            "fit",
+            d,
+            "--model",
+            r#"{"type":"phong","diffuse":0.1,"specular":0.1,"exponent":10,"ambient":"?"}"#,
+        ]),
         "ambient",
     );
     one_line_error(&brdfkit(&["fit", d, "--model", "no-such-model"]), "neither a built-in template");

@@ -1,7 +1,7 @@
 //! Scratch: fit a template to a material tabulated in memory.
+use brdfkit::TransportMode;
 use brdfkit::material::MaterialDesc;
 use brdfkit::measured::tabulate::tabulate_fn;
-use brdfkit::TransportMode;
 use brdfkit_fit::{Data, FitOptions, Template, fit};
 
 fn main() {
@@ -13,10 +13,15 @@ fn main() {
     let (table, _) = tabulate_fn(&|wo, wi| bsdf.f(wo, wi, TransportMode::Radiance));
     eprintln!("tabulated in {:.2}s", t0.elapsed().as_secs_f64());
     let data = Data::from_table(&table, "mem").unwrap();
-    if std::env::var_os("BENCH").is_some() { bench_eval(&data, &serde_json::from_str(truth).unwrap()); return; }
+    if std::env::var_os("BENCH").is_some() {
+        bench_eval(&data, &serde_json::from_str(truth).unwrap());
+        return;
+    }
     let t = Template::load(tmpl).unwrap();
     let mut opts = FitOptions::default();
-    if let Some(n) = args.get(3) { opts.fit_samples = n.parse().unwrap(); }
+    if let Some(n) = args.get(3) {
+        opts.fit_samples = n.parse().unwrap();
+    }
     let r = fit(&data, &t, &opts).unwrap();
     println!("{}", serde_json::to_string_pretty(&r.to_json()).unwrap());
 }

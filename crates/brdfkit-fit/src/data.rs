@@ -11,8 +11,9 @@
 //!   every azimuth.
 //! - Irregular samples (Cornell `.brdf`, angle CSV) weigh the same. brdfkit keeps them as the
 //!   points (sin theta_i sin theta_o, delta phi / pi, cos theta_i cos theta_o) of its isotropic
-//!   lookup; the polar angles follow from cos(theta_i -+ theta_o) = p2 +- p0, the pair is placed
-//!   with wo at azimuth 0 and wi at delta phi (the same value for an isotropic, reciprocal BRDF).
+//!   lookup; the polar angles follow from cos(theta_i -+ theta_o) = p2 +- p0, and the pair is
+//!   placed with wi delta phi from wo (the same value for an isotropic, reciprocal BRDF), the
+//!   pair's azimuth spread from sample to sample as for tables.
 //! - A material description is sampled like a MERL table, at the bin centres, in double
 //!   precision.
 //!
@@ -316,8 +317,10 @@ fn from_irregular(d: &Arc<IrregularSamples>) -> (SampleSet, usize, Skipped) {
         .points()
         .iter()
         .zip(d.values())
-        .map(|(p, v)| {
+        .enumerate()
+        .map(|(i, (p, v))| {
             let Some((wo, wi)) = directions_of_point(*p) else { return Outcome::Below };
+            let (wo, wi) = (rotate_z(wo, phi_h(i)), rotate_z(wi, phi_h(i)));
             // A negative channel is a measured colour outside the RGB gamut, not a marker.
             if !v.is_finite() {
                 return Outcome::Invalid;
@@ -338,7 +341,7 @@ pub fn directions_of_point(p: [f64; 3]) -> Option<(Vec3, Vec3)> {
     let diff = (p[2] + p[0]).clamp(-1.0, 1.0).acos(); // |theta_i - theta_o|
     let sum = (p[2] - p[0]).clamp(-1.0, 1.0).acos(); // theta_i + theta_o
     let (ti, to) = (0.5 * (sum + diff), 0.5 * (sum - diff));
-    if !(ti < FRAC_PI_2 && to < FRAC_PI_2 && to >= 0.0) {
+    if !(ti < FRAC_PI_2 && (0.0..FRAC_PI_2).contains(&to)) {
         return None;
     }
     let dphi = p[1] * PI;

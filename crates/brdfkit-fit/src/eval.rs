@@ -102,6 +102,7 @@ impl Evaluator {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::data::Data;

@@ -68,11 +68,26 @@ struct Rough {
 /// The renderer-neutral form of an exportable material.
 #[derive(Clone, Debug, PartialEq)]
 enum Node {
-    Diffuse { reflectance: [f64; 3] },
-    Conductor { eta: [f64; 3], k: [f64; 3], rough: Option<Rough>, scale: [f64; 3] },
-    Dielectric { eta: f64, rough: Option<Rough>, scale: f64 },
+    Diffuse {
+        reflectance: [f64; 3],
+    },
+    Conductor {
+        eta: [f64; 3],
+        k: [f64; 3],
+        rough: Option<Rough>,
+        scale: [f64; 3],
+    },
+    Dielectric {
+        eta: f64,
+        rough: Option<Rough>,
+        scale: f64,
+    },
     /// (1 - t) a + t b.
-    Blend { t: f64, a: Box<Node>, b: Box<Node> },
+    Blend {
+        t: f64,
+        a: Box<Node>,
+        b: Box<Node>,
+    },
 }
 
 fn lacks(target: Target, what: &str) -> FitError {
@@ -164,9 +179,8 @@ fn fresnel_of(f: &Value, base: Option<&Path>, target: Target) -> Result<([f64; 3
 
 fn eta_of(v: &Value) -> Result<f64, FitError> {
     match v {
-        Value::String(s) => {
-            brdfkit::fresnel::ior_preset(s).ok_or_else(|| FitError::new(format!("unknown index-of-refraction preset `{s}`")))
-        }
+        Value::String(s) => brdfkit::fresnel::ior_preset(s)
+            .ok_or_else(|| FitError::new(format!("unknown index-of-refraction preset `{s}`"))),
         v => v.as_f64().ok_or_else(|| FitError::new("eta must be a number")),
     }
 }
@@ -238,7 +252,8 @@ fn blend(w1: f64, a: Node, w2: f64, b: Node, target: Target) -> Result<Node, Fit
         Target::PbrtV4 => {
             // (1 - t) a' + t b' with a' = a w1 / (1 - t), b' = b w2 / t: a diffuse reflectance may
             // grow up to 1; anything else must keep its scale, which fixes t.
-            let fixed = |n: &Node, w: f64| -> Option<f64> { if matches!(n, Node::Diffuse { .. }) { None } else { Some(w) } };
+            let fixed =
+                |n: &Node, w: f64| -> Option<f64> { if matches!(n, Node::Diffuse { .. }) { None } else { Some(w) } };
             let t = match (fixed(&a, w1), fixed(&b, w2)) {
                 (None, None) => w2 / (w1 + w2),
                 (None, Some(w)) => w,
@@ -255,7 +270,11 @@ fn blend(w1: f64, a: Node, w2: f64, b: Node, target: Target) -> Result<Node, Fit
                     "pbrt-v4 cannot export this mix: its mix material blends two materials with weights summing to 1, and the weights here are {w1} and {w2}"
                 )));
             }
-            Ok(Node::Blend { t, a: Box::new(scale(a, w1 / (1.0 - t), target)?), b: Box::new(scale(b, w2 / t, target)?) })
+            Ok(Node::Blend {
+                t,
+                a: Box::new(scale(a, w1 / (1.0 - t), target)?),
+                b: Box::new(scale(b, w2 / t, target)?),
+            })
         }
     }
 }
@@ -588,12 +607,22 @@ mod tests {
             Target::PbrtV4,
         )
         .unwrap();
-        assert!(p.contains("Material \"conductor\"") && p.contains("\"float uroughness\" 0.1") && p.contains("\"float vroughness\" 0.3"), "{p}");
+        assert!(
+            p.contains("Material \"conductor\"")
+                && p.contains("\"float uroughness\" 0.1")
+                && p.contains("\"float vroughness\" 0.3"),
+            "{p}"
+        );
         let p = ex(
             r#"{"type":"mix","components":[{"weight":0.5,"bsdf":{"type":"lambertian","reflectance":0.4}},{"weight":0.5,"bsdf":{"type":"dielectric","eta":1.5}}]}"#,
             Target::PbrtV4,
         )
         .unwrap();
-        assert!(p.contains("Material \"mix\"") && p.contains("\"float amount\" 0.5") && p.contains("\"rgb reflectance\" [ 0.4 0.4 0.4 ]"), "{p}");
+        assert!(
+            p.contains("Material \"mix\"")
+                && p.contains("\"float amount\" 0.5")
+                && p.contains("\"rgb reflectance\" [ 0.4 0.4 0.4 ]"),
+            "{p}"
+        );
     }
 }

@@ -213,7 +213,9 @@ mod tests {
             Owner::LafortuneLobe => {
                 json!({"type":"lafortune","diffuse":0.1,"lobes":[{"cx":-1,"cy":-1,"cz":1,"exponent":10}]})
             }
-            Owner::MixComponent => json!({"type":"mix","components":[{"weight":1,"bsdf":{"type":"lambertian","reflectance":0.5}}]}),
+            Owner::MixComponent => {
+                json!({"type":"mix","components":[{"weight":1,"bsdf":{"type":"lambertian","reflectance":0.5}}]})
+            }
         };
         let slot = match owner {
             Owner::Material(_) => &mut m,

@@ -93,8 +93,8 @@ pub struct FitResult {
     pub starts: usize,
     /// The fitted fields: (path, value).
     pub params: Vec<(String, Value)>,
-    /// Largest albedo at the energy directions (per channel maximum), by the estimate of
-    /// [`solve::albedo`].
+    /// Largest albedo at the directions of `brdfkit check`'s energy test (the largest channel),
+    /// by the BSDF's own 4,096-sample estimate (`Bsdf::rho_hd`).
     pub max_albedo: f64,
     /// How the derivatives were computed.
     pub derivatives: &'static str,
@@ -172,7 +172,8 @@ fn halton(mut i: usize, b: usize) -> f64 {
     r
 }
 
-const PRIMES: [usize; 24] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89];
+const PRIMES: [usize; 24] =
+    [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89];
 
 /// Start points in the unit cube of the fields' start ranges.
 pub fn start_design(n_fields: usize, deterministic: usize, random: usize, seed: u64) -> Vec<Vec<f64>> {
@@ -188,7 +189,12 @@ pub fn start_design(n_fields: usize, deterministic: usize, random: usize, seed: 
 }
 
 /// The metric's error of a full parameter vector on a sample set: (E, E per channel).
-pub fn errors(template: &Template, samples: &SampleSet, metric: Metric, x: &[f64]) -> Result<(f64, [f64; 3]), FitError> {
+pub fn errors(
+    template: &Template,
+    samples: &SampleSet,
+    metric: Metric,
+    x: &[f64],
+) -> Result<(f64, [f64; 3]), FitError> {
     let ev = Evaluator::new(&template.material(x), template.base_dir.as_deref())?;
     Ok(errors_of(&ev, samples, metric))
 }
@@ -224,8 +230,8 @@ fn max_albedo(p: &Problem, x: &[f64]) -> Result<f64, FitError> {
 /// Estimated albedo above which a fit is run through the full energy test of `brdfkit check`.
 pub const ENERGY_CHECK_FROM: f64 = 0.9;
 
-/// Albedo accepted after the penalised minimisation (the penalty aims at `ENERGY_LIMIT`).
-const ENERGY_ACCEPT: f64 = 0.985;
+/// Albedo accepted after the penalised minimisation, above the penalty's limit.
+const ENERGY_SLACK: f64 = 0.005;
 
 /// One minimisation with the energy constraint enforced; None if it cannot be met.
 fn minimise_feasible(
@@ -235,20 +241,23 @@ fn minimise_feasible(
     patience: usize,
     evaluations: &std::sync::atomic::AtomicUsize,
 ) -> Result<Option<Solution>, FitError> {
+    let accept = p.energy_limit + ENERGY_SLACK;
     let sol = solve::minimise(p, method, x0, patience)?;
-    if max_albedo(p, &sol.x)? <= ENERGY_ACCEPT {
+    if max_albedo(p, &sol.x)? <= accept {
         return Ok(Some(sol));
     }
-    // A 1% excess costs what the whole unconstrained error does, then ten and a hundred times.
-    let mut mu = sol.cost.max(1e-9) / 0.01;
+    // A 1% excess costs what a model that is zero everywhere does (the scale of the data in the
+    // metric), then ten, a hundred and a thousand times that.
+    let mut mu = sol.cost.max(p.zero_cost()).max(1e-12) / 0.01;
     let mut x = sol.x;
     for _ in 0..4 {
         let mut q = Problem::new(p.template, p.samples, p.metric, p.mode);
         q.penalty = mu;
+        q.energy_limit = p.energy_limit;
         let s = solve::minimise(&q, method, &x, patience)?;
         evaluations.fetch_add(q.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
         x = s.x;
-        if max_albedo(p, &x)? <= ENERGY_ACCEPT {
+        if max_albedo(p, &x)? <= accept {
             let r = p.residuals(&x)?;
             return Ok(Some(Solution { cost: r.iter().map(|v| v * v).sum::<f64>().sqrt(), x }));
         }
@@ -263,6 +272,7 @@ struct Solved {
 }
 
 /// Multi-start minimisation of one problem mode; parameters in the problem's order.
+#[allow(clippy::too_many_arguments)]
 fn solve_mode(
     template: &Template,
     coarse: &SampleSet,
@@ -270,6 +280,7 @@ fn solve_mode(
     opts: &FitOptions,
     mode: Mode,
     starts: &[Vec<f64>],
+    energy_limit: f64,
     evaluations: &std::sync::atomic::AtomicUsize,
 ) -> Result<Solved, FitError> {
     let method = CentralDifferences::default();
@@ -301,11 +312,16 @@ fn solve_mode(
     evaluations.fetch_add(pa.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
     found.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
     if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
-        eprintln!("coarse: {} evals, costs {:?}", pa.evaluations.load(Ordering::Relaxed), found.iter().map(|f| f.0.cost).collect::<Vec<_>>());
+        eprintln!(
+            "coarse: {} evals, costs {:?}",
+            pa.evaluations.load(Ordering::Relaxed),
+            found.iter().map(|f| f.0.cost).collect::<Vec<_>>()
+        );
     }
     // Refine the best `refine` coarse minima, the next ones if none of them can be made to
     // conserve energy.
-    let pb = Problem::new(template, fine, opts.metric, mode);
+    let mut pb = Problem::new(template, fine, opts.metric, mode);
+    pb.energy_limit = energy_limit;
     let mut best: Option<(Solution, usize)> = None;
     for batch in found.chunks(opts.refine.max(1)) {
         let runs: Vec<Result<Option<(Solution, usize)>, FitError>> = batch
@@ -335,61 +351,106 @@ fn solve_mode(
     Ok(Solved { x: s.x, start: x0s[i].clone() })
 }
 
+/// The directions of `brdfkit check`'s energy test.
+fn energy_check_directions() -> Vec<brdfkit::Vec3> {
+    let opts = CheckOptions::default();
+    let mut d = Vec::new();
+    for t in &opts.energy_theta_o {
+        for phi in [0.0f64, 45.0, 90.0] {
+            d.push(brdfkit::geometry::spherical_direction(t.to_radians(), phi.to_radians()));
+        }
+    }
+    d
+}
+
+/// Every channel: jointly, or channel by channel in parallel. Returns the full parameter
+/// vector and the start it came from.
+fn solve_all(
+    template: &Template,
+    coarse: &SampleSet,
+    fine: &SampleSet,
+    opts: &FitOptions,
+    starts: &[Vec<f64>],
+    energy_limit: f64,
+    evaluations: &std::sync::atomic::AtomicUsize,
+) -> Result<(Vec<f64>, Vec<f64>), FitError> {
+    if template.has_shared() {
+        let s = solve_mode(template, coarse, fine, opts, Mode::Joint, starts, energy_limit, evaluations)?;
+        return Ok((s.x, s.start));
+    }
+    let per: Vec<Result<Solved, FitError>> = (0..3)
+        .into_par_iter()
+        .map(|c| solve_mode(template, coarse, fine, opts, Mode::Channel(c), starts, energy_limit, evaluations))
+        .collect();
+    let per: Vec<Solved> = per.into_iter().collect::<Result<_, _>>()?;
+    let assemble = |get: &dyn Fn(&Solved) -> &Vec<f64>| {
+        let mut x = Vec::new();
+        for i in 0..template.fields.len() {
+            for s in &per {
+                x.push(get(s)[i]);
+            }
+        }
+        x
+    };
+    Ok((assemble(&|s| &s.x), assemble(&|s| &s.start)))
+}
+
 /// Fit `template` to `data`.
 pub fn fit(data: &Data, template: &Template, opts: &FitOptions) -> Result<FitResult, FitError> {
     let t0 = Instant::now();
+    let debug = std::env::var_os("BRDFKIT_FIT_DEBUG").is_some();
     let coarse = data.samples.subsample(opts.coarse_samples);
     let fine = data.samples.subsample(opts.fit_samples);
     let starts = start_design(template.fields.len(), opts.deterministic_starts, opts.random_starts, opts.seed);
     let evaluations = std::sync::atomic::AtomicUsize::new(0);
-    let (x, x_start) = if template.has_shared() {
-        let s = solve_mode(template, &coarse, &fine, opts, Mode::Joint, &starts, &evaluations)?;
-        (s.x, s.start)
-    } else {
-        let per: Vec<Result<Solved, FitError>> = (0..3)
-            .into_par_iter()
-            .map(|c| solve_mode(template, &coarse, &fine, opts, Mode::Channel(c), &starts, &evaluations))
-            .collect();
-        let per: Vec<Solved> = per.into_iter().collect::<Result<_, _>>()?;
-        let assemble = |get: &dyn Fn(&Solved) -> &Vec<f64>| {
-            let mut x = Vec::new();
-            for (i, _f) in template.fields.iter().enumerate() {
-                for s in &per {
-                    x.push(get(s)[i]);
-                }
-            }
-            x
-        };
-        (assemble(&|s| &s.x), assemble(&|s| &s.start))
-    };
-    if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
-        eprintln!("solved at {:.2}s", t0.elapsed().as_secs_f64());
-    }
-    let material = template.material(&x);
-    // The output must be valid and pass the parameter-dependent checks of `brdfkit check`.
-    let desc = MaterialDesc::from_value(material.clone()).map_err(|e| FitError::new(format!("fitted material: {e}")))?;
-    let bsdf = desc
-        .build_with_base(template.base_dir.as_deref())
-        .map_err(|e| FitError::new(format!("fitted material: {e}")))?;
-    let ev = Evaluator::new(&material, template.base_dir.as_deref())?;
-    let max_albedo = solve::albedo(&ev).iter().flat_map(|a| a.iter().copied()).fold(0.0, f64::max);
-    let copts = CheckOptions::default();
-    let mut checks = vec![validation::check_finite(&bsdf, &copts)];
-    // The energy test of `brdfkit check` (100,000 samples at each of 21 directions) where the
-    // fit's own estimate (256 stratified samples a direction, good to about 1%) comes within
-    // 10% of the bound; below that it cannot fail.
-    if max_albedo > ENERGY_CHECK_FROM {
-        checks.push(validation::check_energy(&bsdf, &copts));
-    }
-    for check in checks {
-        if check.status == Status::Fail {
+    let mut energy_limit = solve::ENERGY_LIMIT;
+    let mut attempt = 0;
+    let (x, x_start, material, desc, max_albedo) = loop {
+        let (x, x_start) = solve_all(template, &coarse, &fine, opts, &starts, energy_limit, &evaluations)?;
+        if debug {
+            eprintln!("solved at {:.2}s (energy limit {energy_limit})", t0.elapsed().as_secs_f64());
+        }
+        let material = template.material(&x);
+        // The output must be valid and pass the parameter-dependent checks of `brdfkit check`.
+        let desc =
+            MaterialDesc::from_value(material.clone()).map_err(|e| FitError::new(format!("fitted material: {e}")))?;
+        let bsdf = desc
+            .build_with_base(template.base_dir.as_deref())
+            .map_err(|e| FitError::new(format!("fitted material: {e}")))?;
+        let copts = CheckOptions::default();
+        let finite = validation::check_finite(&bsdf, &copts);
+        if finite.status == Status::Fail {
+            return Err(FitError::new(format!("the best fit fails the finite check ({})", finite.detail)));
+        }
+        // The energy test of `brdfkit check` (100,000 samples at each of 21 directions) where
+        // the BSDF's own 4,096-sample estimate of the albedo at those directions comes within
+        // 10% of the bound.
+        let max_albedo = energy_check_directions()
+            .iter()
+            .map(|&wo| bsdf.rho_hd(wo, brdfkit::TransportMode::Importance).max_component())
+            .fold(0.0, f64::max);
+        if max_albedo <= ENERGY_CHECK_FROM {
+            break (x, x_start, material, desc, max_albedo);
+        }
+        let energy = validation::check_energy(&bsdf, &copts);
+        if energy.status != Status::Fail {
+            break (x, x_start, material, desc, max_albedo);
+        }
+        // The fit's estimates (a few hundred samples a direction) missed an excess: fit again
+        // with a lower limit.
+        attempt += 1;
+        if attempt > 3 {
             return Err(FitError::new(format!(
-                "the best fit fails the {} check ({}): narrow the template's bounds",
-                check.name, check.detail
+                "the best fit fails the energy check ({}): narrow the template's bounds",
+                energy.detail
             )));
         }
-    }
-    if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
+        if debug {
+            eprintln!("energy check failed ({}), refitting", energy.detail);
+        }
+        energy_limit *= 0.93;
+    };
+    if debug {
         eprintln!("checked at {:.2}s", t0.elapsed().as_secs_f64());
     }
     let (error, error_per_channel) = errors(template, &data.samples, opts.metric, &x)?;

@@ -14,6 +14,8 @@
 //! - [`report`]: the report picture.
 //! - [`export`]: Mitsuba 3 XML and dict, pbrt-v4.
 
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` deliberately treats NaN as failing.
+
 pub mod data;
 pub mod eval;
 pub mod export;

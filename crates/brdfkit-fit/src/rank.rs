@@ -77,7 +77,13 @@ pub fn table(rows: &[Row], metric: &str, with_data: bool) -> String {
     if with_data {
         head.push("data".to_string());
     }
-    head.extend(["rank".to_string(), "model".into(), format!("error ({metric})"), "seconds".into(), "parameters".into()]);
+    head.extend([
+        "rank".to_string(),
+        "model".into(),
+        format!("error ({metric})"),
+        "seconds".into(),
+        "parameters".into(),
+    ]);
     lines.push(head);
     let mut rank = 0;
     let mut last = "";
@@ -96,8 +102,7 @@ pub fn table(rows: &[Row], metric: &str, with_data: bool) -> String {
         lines.push(l);
     }
     let cols = lines[0].len();
-    let widths: Vec<usize> =
-        (0..cols).map(|c| lines.iter().map(|l| l[c].chars().count()).max().unwrap_or(0)).collect();
+    let widths: Vec<usize> = (0..cols).map(|c| lines.iter().map(|l| l[c].chars().count()).max().unwrap_or(0)).collect();
     let mut out = String::new();
     for l in &lines {
         let mut s = String::new();

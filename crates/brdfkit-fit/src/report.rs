@@ -100,7 +100,12 @@ pub fn report(data: &Data, result: &FitResult, progress: Option<&AtomicUsize>) -
 }
 
 /// Write the report as a PNG (through a temporary file).
-pub fn write_report(data: &Data, result: &FitResult, path: &Path, progress: Option<&AtomicUsize>) -> Result<(), FitError> {
+pub fn write_report(
+    data: &Data,
+    result: &FitResult,
+    path: &Path,
+    progress: Option<&AtomicUsize>,
+) -> Result<(), FitError> {
     report(data, result, progress)?.save_png(path).map_err(|e| FitError::new(e.to_string()))
 }
 
@@ -123,11 +128,7 @@ fn spheres(measured: &Bsdf, fitted: &Bsdf, progress: Option<&AtomicUsize>) -> Re
     let b = img.crop(CELL, 0, CELL, CELL);
     let d = diff(&a, &b, DIFF_GAIN);
     let all = side_by_side(&[&a, &b, &d]);
-    let labels = vec![
-        "measured".to_string(),
-        "fit".to_string(),
-        format!("|measured - fit| x{DIFF_GAIN}"),
-    ];
+    let labels = vec!["measured".to_string(), "fit".to_string(), format!("|measured - fit| x{DIFF_GAIN}")];
     let layout = GridLayout { cols: 3, rows: 1, cell: CELL, labels: &labels, title: Some("studio environment") };
     Ok(labelled_grid(&all, &layout, 0.0, ToneMap::Aces))
 }
@@ -138,11 +139,7 @@ fn slices(measured: &Bsdf, fitted: &Bsdf) -> Raster {
     let b = slice_image(fitted, CELL, phi_d);
     let d = diff(&a, &b, DIFF_GAIN);
     let all = side_by_side(&[&a, &b, &d]);
-    let labels = vec![
-        "measured".to_string(),
-        "fit".to_string(),
-        format!("|measured - fit| x{DIFF_GAIN}"),
-    ];
+    let labels = vec!["measured".to_string(), "fit".to_string(), format!("|measured - fit| x{DIFF_GAIN}")];
     let layout = GridLayout {
         cols: 3,
         rows: 1,
@@ -154,20 +151,32 @@ fn slices(measured: &Bsdf, fitted: &Bsdf) -> Raster {
 }
 
 fn plots(measured: &Bsdf, fitted: &Bsdf) -> Raster {
-    let (pw, ph) = (CELL as f64, CELL as f64 * 0.85);
+    let (pw, ph) = (CELL as f64, 165.0);
     let angles = [0.0f64, 30.0, 60.0];
     let mut canvas = Canvas::new((pw * 3.0) as usize, (ph + 40.0) as usize);
+    canvas.background = [250, 250, 250];
     let mut all_curves = Vec::new();
     for (i, t) in angles.iter().enumerate() {
         let ti = t.to_radians();
         let curves = vec![
-            Curve { label: "measured".into(), color: MEASURED, points: lobe_curve(measured, ti, false, false, 180), dashed: false },
-            Curve { label: "fit".into(), color: FITTED, points: lobe_curve(fitted, ti, false, false, 180), dashed: true },
+            Curve {
+                label: "measured".into(),
+                color: MEASURED,
+                points: lobe_curve(measured, ti, false, false, 180),
+                dashed: false,
+            },
+            Curve {
+                label: "fit".into(),
+                color: FITTED,
+                points: lobe_curve(fitted, ti, false, false, 180),
+                dashed: true,
+            },
         ];
         let vmax = nice_ceiling(curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)).fold(0.0, f64::max));
         let title = format!("f, theta_i = {t}°");
         let marks = [(ti, "light")];
-        let panel = PolarPanel { title: &title, curves: &curves, marks: &marks, log_decades: Some(3.0), max: Some(vmax) };
+        let panel =
+            PolarPanel { title: &title, curves: &curves, marks: &marks, log_decades: Some(3.0), max: Some(vmax) };
         panel.draw(&mut canvas, pw * i as f64, 0.0, pw, ph);
         if i == 0 {
             all_curves = curves;

@@ -82,6 +82,8 @@ pub struct Problem<'a> {
     pub channel_of: Vec<Option<usize>>,
     /// Energy penalty weight mu (0: off).
     pub penalty: f64,
+    /// The albedo the penalty allows.
+    pub energy_limit: f64,
     /// Residual evaluations so far.
     pub evaluations: AtomicUsize,
 }
@@ -100,10 +102,25 @@ impl<'a> Problem<'a> {
             }
             Mode::Channel(_) => {
                 let n = template.fields.len();
-                (template.fields.iter().map(|f| (f.lo, f.hi)).collect(), (0..n).map(|i| vec![i]).collect(), vec![None; n])
+                (
+                    template.fields.iter().map(|f| (f.lo, f.hi)).collect(),
+                    (0..n).map(|i| vec![i]).collect(),
+                    vec![None; n],
+                )
             }
         };
-        Problem { template, samples, metric, mode, bounds, groups, channel_of, penalty: 0.0, evaluations: AtomicUsize::new(0) }
+        Problem {
+            template,
+            samples,
+            metric,
+            mode,
+            bounds,
+            groups,
+            channel_of,
+            penalty: 0.0,
+            energy_limit: ENERGY_LIMIT,
+            evaluations: AtomicUsize::new(0),
+        }
     }
 
     pub fn n_params(&self) -> usize {
@@ -164,11 +181,27 @@ impl<'a> Problem<'a> {
             let nd = rho.len();
             for (b, &c) in chans.iter().enumerate() {
                 for (j, a) in rho.iter().enumerate() {
-                    r[chans.len() * n + b * nd + j] = self.penalty * (a[c] - ENERGY_LIMIT).max(0.0);
+                    r[chans.len() * n + b * nd + j] = self.penalty * (a[c] - self.energy_limit).max(0.0);
                 }
             }
         }
         Ok(r)
+    }
+
+    /// The residual norm of a model that is zero everywhere: the scale of the data in the
+    /// metric.
+    pub fn zero_cost(&self) -> f64 {
+        let s = self.samples;
+        let chans = self.channels();
+        let scale = 1.0 / (chans.len() as f64).sqrt();
+        let mut sum = 0.0;
+        for &c in chans {
+            for k in 0..s.len() {
+                let r = scale * s.sqrt_w[k] * self.metric.residual(0.0, s.value[c][k], s.cos_i[k]);
+                sum += r * r;
+            }
+        }
+        sum.sqrt()
     }
 
     /// The rows a parameter affects: its channel's data and penalty rows, or all.
@@ -178,13 +211,14 @@ impl<'a> Problem<'a> {
         let nd = if self.penalty > 0.0 { energy_directions().len() } else { 0 };
         match (self.mode, self.channel_of[p]) {
             (Mode::Joint, Some(c)) => vec![c * n..(c + 1) * n, nc * n + c * nd..nc * n + (c + 1) * nd],
-            _ => vec![0..self.n_rows()],
+            _ => vec![0..self.n_rows(), 0..0],
         }
     }
 }
 
-/// The largest albedo the penalty allows (below 1 to leave room for the error of the estimate,
-/// about 1% for glossy lobes, and the noise of `brdfkit check`'s energy test).
+/// The largest albedo the penalty allows at first (below 1 to leave room for the error of the
+/// estimate, about 1% for most lobes, and the noise of `brdfkit check`'s energy test); lowered
+/// when a fit still fails that test.
 pub const ENERGY_LIMIT: f64 = 0.98;
 
 /// The directions of the energy constraint.
@@ -211,7 +245,8 @@ fn albedo_samples() -> &'static [(f64, Vec2)] {
             .map(|i| {
                 let (a, b) = (i % side, i / side);
                 let u = Vec2::new((a as f64 + s.next_1d()) / side as f64, (b as f64 + s.next_1d()) / side as f64);
-                let uc = ((i * 7919) % (side * side)) as f64 / (side * side) as f64 + s.next_1d() / (side * side) as f64;
+                let uc =
+                    ((i * 7919) % (side * side)) as f64 / (side * side) as f64 + s.next_1d() / (side * side) as f64;
                 (uc.min(1.0 - 1e-12), u)
             })
             .collect()

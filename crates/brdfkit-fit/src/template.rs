@@ -451,7 +451,10 @@ mod tests {
         )
         .unwrap();
         let paths: Vec<&str> = t.fields.iter().map(|f| f.path.as_str()).collect();
-        assert_eq!(paths, ["components[0].bsdf.reflectance", "components[1].weight", "components[1].bsdf.distribution.alpha"]);
+        assert_eq!(
+            paths,
+            ["components[0].bsdf.reflectance", "components[1].weight", "components[1].bsdf.distribution.alpha"]
+        );
         assert_eq!(t.n_params(), 7);
         assert!(t.has_shared());
         assert_eq!((t.fields[0].lo, t.fields[0].hi), (0.0, 1e6));
@@ -465,9 +468,14 @@ mod tests {
     fn bad_templates_are_refused_with_the_field_named() {
         let e = |s: &str| Template::load(s).unwrap_err().0;
         assert!(e(r#"{"type":"lambertian","reflectance":0.5}"#).contains("nothing to fit"));
-        assert!(e(r#"{"type":"ward","diffuse":0.1,"specular":0.1,"alpha":{"fit":[0,2]}}"#).contains("alpha: fit bounds [0, 2] lie outside the field's range [0.0001, 10]"));
+        assert!(
+            e(r#"{"type":"ward","diffuse":0.1,"specular":0.1,"alpha":{"fit":[0,2]}}"#)
+                .contains("alpha: fit bounds [0, 2] lie outside the field's range [0.0001, 10]")
+        );
         assert!(e(r#"{"type":"ward","diffuse":0.1,"specular":0.1,"alpha":{"fit":[0.5,0.1]}}"#).contains("empty"));
-        assert!(e(r#"{"type":"phong","diffuse":0.1,"specular":0.1,"exponent":10,"normalized":"?"}"#).contains("normalized"));
+        assert!(
+            e(r#"{"type":"phong","diffuse":0.1,"specular":0.1,"exponent":10,"normalized":"?"}"#).contains("normalized")
+        );
         assert!(e(r#"{"type":"lambertian","reflectance":["?",0.1,0.1]}"#).contains("reflectance[0]"));
         assert!(e(r#"{"type":"specular-reflection","reflectance":"?"}"#).contains("cannot be fitted"));
         assert!(e("no-such-template").contains("neither a built-in template"));

@@ -82,7 +82,11 @@ fn exported_materials_evaluate_in_mitsuba_as_in_brdfkit() {
     for case in cases {
         let name = case["name"].as_str().unwrap();
         let m = &case["material"];
-        assert_eq!(export(m, None, Target::Mitsuba).unwrap(), case["xml"].as_str().unwrap(), "{name}: XML export changed");
+        assert_eq!(
+            export(m, None, Target::Mitsuba).unwrap(),
+            case["xml"].as_str().unwrap(),
+            "{name}: XML export changed"
+        );
         assert_eq!(
             export(m, None, Target::MitsubaDict).unwrap(),
             case["dict"].as_str().unwrap(),

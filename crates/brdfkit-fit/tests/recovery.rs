@@ -62,7 +62,12 @@ fn recover(name: &str, truth: &str, template: &str, metric: Metric) {
 #[test]
 fn lambertian_and_oren_nayar() {
     recover("lambertian", r#"{"type":"lambertian","reflectance":[0.8,0.45,0.12]}"#, "lambertian", Metric::Ngan);
-    recover("oren-nayar", r#"{"type":"oren-nayar","reflectance":[0.6,0.5,0.3],"sigma":25}"#, "oren-nayar", Metric::Ngan);
+    recover(
+        "oren-nayar",
+        r#"{"type":"oren-nayar","reflectance":[0.6,0.5,0.3],"sigma":25}"#,
+        "oren-nayar",
+        Metric::Ngan,
+    );
 }
 
 #[test]

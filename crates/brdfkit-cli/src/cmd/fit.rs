@@ -47,7 +47,7 @@ pub struct Args {
     #[arg(long, conflicts_with = "all_models")]
     json: bool,
     /// With --all-models: the table as CSV
-    #[arg(long, requires = "all_models")]
+    #[arg(long)]
     csv: bool,
     /// No progress bar
     #[arg(long, short)]
@@ -68,13 +68,17 @@ fn check_out(p: &Path, ext: &str, what: &str) -> Result<()> {
 pub fn run(a: Args) -> Result<()> {
     let metric = Metric::from_name(&a.metric)
         .ok_or_else(|| anyhow!("--metric must be one of {}, got '{}'", Metric::NAMES.join(", "), a.metric))?;
+    if a.csv && !a.all_models {
+        return Err(anyhow!("--csv is the table format of --all-models (a single fit prints JSON with --json)"));
+    }
     if a.starts > 1000 {
         return Err(anyhow!("--starts must be at most 1000, got {}", a.starts));
     }
     if a.max_samples != 0 && a.max_samples < 64 {
         return Err(anyhow!("--max-samples must be 0 (all) or at least 64, got {}", a.max_samples));
     }
-    let opts = FitOptions { metric, random_starts: a.starts, seed: a.seed, fit_samples: a.max_samples, ..Default::default() };
+    let opts =
+        FitOptions { metric, random_starts: a.starts, seed: a.seed, fit_samples: a.max_samples, ..Default::default() };
     if let Some(p) = &a.out {
         check_out(p, "json", "--out")?;
     }
@@ -130,11 +134,7 @@ fn all_models(a: &Args, opts: &FitOptions) -> Result<()> {
     let path = Path::new(&a.data);
     let folder = path.is_dir();
     let files: Vec<String> = if folder {
-        rank::data_files(path)
-            .map_err(|e| anyhow!("{e}"))?
-            .into_iter()
-            .map(|p| p.display().to_string())
-            .collect()
+        rank::data_files(path).map_err(|e| anyhow!("{e}"))?.into_iter().map(|p| p.display().to_string()).collect()
     } else {
         vec![a.data.clone()]
     };

@@ -19,7 +19,10 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let mut out = common::stdout();
     if a.templates {
-        writeln!(out, "Templates of `brdfkit fit --model NAME` (\"?\": fitted over the field's range; {{\"fit\":[lo,hi]}}: within bounds):")?;
+        writeln!(
+            out,
+            "Templates of `brdfkit fit --model NAME` (\"?\": fitted over the field's range; {{\"fit\":[lo,hi]}}: within bounds):"
+        )?;
         for (name, what, json) in brdfkit_fit::template::BUILTIN {
             writeln!(out, "  {name:<18} {what}")?;
             writeln!(out, "      {json}")?;
