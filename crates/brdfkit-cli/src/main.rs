@@ -45,6 +45,8 @@ enum Command {
     Tabulate(cmd::tabulate::Args),
     /// Generate MERL tables of randomised analytic materials, with a manifest
     Synth(cmd::synth::Args),
+    /// The data-driven model: build, info, project, reconstruct, error, traits, navigate, map
+    Db(cmd::db::Args),
 }
 
 fn main() {
@@ -72,6 +74,7 @@ fn main() {
         Command::Gallery(a) => cmd::gallery::run(a),
         Command::Tabulate(a) => cmd::tabulate::run(a),
         Command::Synth(a) => cmd::synth::run(a),
+        Command::Db(a) => cmd::db::run(a),
     };
     common::finish(result);
 }

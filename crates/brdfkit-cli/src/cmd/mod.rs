@@ -1,6 +1,7 @@
 pub mod albedo;
 pub mod bench;
 pub mod check;
+pub mod db;
 pub mod eval;
 pub mod gallery;
 pub mod list;

@@ -1,0 +1,5 @@
+//! placeholder
+use anyhow::Result;
+#[derive(clap::Args)]
+pub struct Args {}
+pub fn run(_a: Args) -> Result<()> { Err(anyhow::anyhow!("not yet")) }

@@ -1,0 +1,114 @@
+//! `brdfkit db ...`: the data-driven reflectance model (Matusik et al. 2003): build a model from a
+//! database of tables, inspect it, project and reconstruct tables, measure errors, learn traits,
+//! classify, navigate, and draw the map. The work is in `brdfkit-datadriven`; these files parse
+//! the arguments and print.
+
+mod build;
+mod classify;
+mod directions;
+mod error;
+mod info;
+mod map;
+mod navigate;
+mod project;
+mod reconstruct;
+mod traits;
+
+use crate::common;
+use anyhow::{Result, anyhow};
+use brdfkit_datadriven::{Model, Progress};
+use std::path::Path;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(clap::Subcommand)]
+enum Cmd {
+    /// Build a model from a folder of MERL tables or a .jsonl of materials
+    Build(build::Args),
+    /// The model's materials, mapping, bins and singular values
+    Info(info::Args),
+    /// The coordinates of a table in the model
+    Project(project::Args),
+    /// A table from a table, coordinates or scattered samples
+    Reconstruct(reconstruct::Args),
+    /// Measurement directions that condition the reconstruction from samples best
+    Directions(directions::Args),
+    /// Reconstruction error against the number of components
+    Error(error::Args),
+    /// Train one SVM a trait on the materials' coordinates
+    Traits(traits::Args),
+    /// Each trait's score and label for a table
+    Classify(classify::Args),
+    /// Move a material along a trait's direction
+    Navigate(navigate::Args),
+    /// A 2D map of the database, each material a rendered sphere
+    Map(map::Args),
+}
+
+pub fn run(a: Args) -> Result<()> {
+    match a.cmd {
+        Cmd::Build(a) => build::run(a),
+        Cmd::Info(a) => info::run(a),
+        Cmd::Project(a) => project::run(a),
+        Cmd::Reconstruct(a) => reconstruct::run(a),
+        Cmd::Directions(a) => directions::run(a),
+        Cmd::Error(a) => error::run(a),
+        Cmd::Traits(a) => traits::run(a),
+        Cmd::Classify(a) => classify::run(a),
+        Cmd::Navigate(a) => navigate::run(a),
+        Cmd::Map(a) => map::run(a),
+    }
+}
+
+/// Run `f` with a progress bar whose stages `f` opens.
+pub fn with_progress<T>(quiet: bool, f: impl FnOnce(&Progress) -> T) -> T {
+    let pb = common::progress(0, quiet, "db");
+    let start = |what: &str, len: u64| {
+        pb.set_message(what.to_string());
+        pb.set_length(len);
+        pb.set_position(0);
+    };
+    let inc = |n: u64| pb.inc(n);
+    let out = f(&Progress { start: &start, inc: &inc });
+    pb.finish_and_clear();
+    out
+}
+
+pub fn load_model(path: &str) -> Result<Model> {
+    Model::load(Path::new(path)).map_err(|e| anyhow!("{e}"))
+}
+
+/// Read a MERL table.
+pub fn read_table(path: &str) -> Result<brdfkit::measured::MerlTable> {
+    brdfkit::measured::MerlTable::read(Path::new(path)).map_err(|e| anyhow!("{e}"))
+}
+
+/// The folder of an output path must exist.
+pub fn check_out_dir(out: &Path) -> Result<()> {
+    let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(anyhow!("cannot write '{}': the folder '{}' does not exist", out.display(), dir.display()));
+    }
+    Ok(())
+}
+
+/// `--components K` against a model: 1..=K.
+pub fn components(model: &Model, k: Option<usize>) -> Result<usize> {
+    match k {
+        None => Ok(model.k),
+        Some(0) => Err(anyhow!("--components must be at least 1")),
+        Some(k) if k > model.k => {
+            Err(anyhow!("--components {k}: the model keeps {} components (rebuild with more)", model.k))
+        }
+        Some(k) => Ok(k),
+    }
+}
+
+/// Numbers as JSON, with non-finite values as null.
+pub fn json_nums(v: &[f64]) -> serde_json::Value {
+    serde_json::Value::Array(v.iter().map(|&x| serde_json::Number::from_f64(x).map(Into::into).unwrap_or_default()).collect())
+}
