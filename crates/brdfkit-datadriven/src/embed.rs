@@ -529,3 +529,79 @@ pub fn leave_one_out(coords: &Mat<f64>, k: usize, dims: &[usize], columns: usize
         })
         .collect()
 }
+
+/// The fraction of random points of a space that decode to a physically valid BRDF.
+#[derive(Clone, Debug, Serialize)]
+pub struct ValidityRow {
+    /// "pca" or "charting".
+    pub space: String,
+    pub dim: usize,
+    pub count: usize,
+    pub valid: usize,
+    pub non_negative: usize,
+    pub energy_ok: usize,
+}
+
+/// Standard normal numbers (Box-Muller) from a seeded PCG stream.
+pub struct Gaussian(rand_pcg::Pcg64Mcg);
+
+impl Gaussian {
+    pub fn new(seed: u64) -> Gaussian {
+        Gaussian(rand_pcg::Pcg64Mcg::new(0x0dd5_eed0_0000_0000_0000_0000_0000_0001u128 ^ ((seed as u128) << 64)))
+    }
+    pub fn next(&mut self) -> f64 {
+        use rand_core::Rng;
+        let u1 = ((self.0.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+        let u2 = ((self.0.next_u64() >> 11) as f64) / (1u64 << 53) as f64;
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// Random points of the PCA space of each dimension of `dims` (and of all K components), drawn
+/// from the database's Gaussian (component i with variance s_i^2 / (N - 1)), and of the charting
+/// embedding of each dimension (drawn from the Gaussian of the embedded materials: their mean and
+/// per-axis variance), decoded and checked with [`crate::metrics::validity`].
+pub fn random_validity(
+    model: &crate::Model,
+    dims: &[usize],
+    count: usize,
+    seed: u64,
+    progress: &crate::Progress,
+) -> Result<Vec<ValidityRow>> {
+    use crate::metrics::{AlbedoQuadrature, validity};
+    let quad = AlbedoQuadrature::of(model);
+    let n = model.n() as f64;
+    let sd: Vec<f64> = model.singular_values.iter().map(|s| s / (n - 1.0).sqrt()).collect();
+    let mut spaces: Vec<(String, usize)> = dims.iter().map(|&d| ("pca".to_string(), d.min(model.k))).collect();
+    if !dims.contains(&model.k) {
+        spaces.push(("pca".into(), model.k));
+    }
+    spaces.extend(dims.iter().map(|&d| ("charting".to_string(), d)));
+    (progress.start)("random points", (spaces.len() * count) as u64);
+    let mut rows = Vec::new();
+    for (si, (space, d)) in spaces.iter().enumerate() {
+        let mut g = Gaussian::new(seed.wrapping_add(si as u64));
+        let points: Vec<Vec<f64>> = if space == "pca" {
+            (0..count).map(|_| (0..*d).map(|j| g.next() * sd[j]).collect()).collect()
+        } else {
+            let e = Embedding::learn(&model.coordinate_matrix(model.k), &EmbedOptions::new(*d))?;
+            let np = e.points.nrows();
+            let mean: Vec<f64> = (0..*d).map(|c| (0..np).map(|i| e.points[(i, c)]).sum::<f64>() / np as f64).collect();
+            let sdz: Vec<f64> = (0..*d)
+                .map(|c| ((0..np).map(|i| (e.points[(i, c)] - mean[c]).powi(2)).sum::<f64>() / (np - 1) as f64).sqrt())
+                .collect();
+            (0..count).map(|_| e.decode(&(0..*d).map(|c| mean[c] + g.next() * sdz[c]).collect::<Vec<_>>())).collect()
+        };
+        let (mut valid, mut nonneg, mut energy) = (0, 0, 0);
+        for c in &points {
+            let rho = model.unmap(&model.reconstruct_mapped(c));
+            let v = validity(&quad, &rho);
+            valid += v.valid as usize;
+            nonneg += v.non_negative as usize;
+            energy += (v.max_albedo <= 1.0 + crate::metrics::ALBEDO_TOLERANCE) as usize;
+            (progress.inc)(1);
+        }
+        rows.push(ValidityRow { space: space.clone(), dim: *d, count, valid, non_negative: nonneg, energy_ok: energy });
+    }
+    Ok(rows)
+}

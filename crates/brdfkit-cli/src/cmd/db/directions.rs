@@ -1,5 +1,58 @@
-//! placeholder
-use anyhow::Result;
+//! `brdfkit db directions --model MODEL --n N --out dirs.csv`.
+
+use crate::common;
+use anyhow::{Result, anyhow};
+use brdfkit_datadriven::sparse;
+use std::io::Write;
+use std::path::PathBuf;
+
 #[derive(clap::Args)]
-pub struct Args {}
-pub fn run(_a: Args) -> Result<()> { Err(anyhow::anyhow!("not yet")) }
+pub struct Args {
+    #[arg(long)]
+    model: String,
+    /// Directions to propose
+    #[arg(long)]
+    n: usize,
+    /// Components the measurements must determine (default: all the model keeps)
+    #[arg(long)]
+    components: Option<usize>,
+    /// Regularisation, as in `db reconstruct --samples`
+    #[arg(long, default_value_t = 0.01)]
+    lambda: f64,
+    /// Candidate bins searched (pseudo-random, seeded)
+    #[arg(long, default_value_t = 4000)]
+    candidates: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// CSV of wi_x,wi_y,wi_z,wo_x,wo_y,wo_z (bin centres)
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(&a.model)?;
+    let k = super::components(&model, a.components)?;
+    if a.n == 0 || a.n > 100_000 {
+        return Err(anyhow!("--n must be in [1, 100000], got {}", a.n));
+    }
+    if !(a.lambda > 0.0 && a.lambda.is_finite()) {
+        return Err(anyhow!("--lambda must be a positive number, got {}", a.lambda));
+    }
+    if a.candidates < a.n || a.candidates > 1_000_000 {
+        return Err(anyhow!("--candidates must be in [--n, 1000000], got {}", a.candidates));
+    }
+    super::check_out_dir(&a.out)?;
+    let bins = sparse::choose_bins(&model, a.n, k, a.lambda, a.candidates, a.seed);
+    let mut text = String::from("# wi_x,wi_y,wi_z,wo_x,wo_y,wo_z: measurement directions (bin centres) from brdfkit db directions\n");
+    for &b in &bins {
+        let (wi, wo) = sparse::bin_directions(b);
+        text.push_str(&format!("{:.9},{:.9},{:.9},{:.9},{:.9},{:.9}\n", wi.x, wi.y, wi.z, wo.x, wo.y, wo.z));
+    }
+    brdfkit_render::image::write_atomic(&a.out, text.as_bytes()).map_err(|e| anyhow!("{e}"))?;
+    let chosen = sparse::design_condition(&model, &bins, k, a.lambda);
+    let random = sparse::design_condition(&model, &sparse::random_bins(&model, bins.len(), a.seed + 1), k, a.lambda);
+    let mut w = common::stdout();
+    writeln!(w, "wrote {} ({} directions for {k} components)", a.out.display(), bins.len())?;
+    writeln!(w, "condition number: {chosen:.3e} (random directions: {random:.3e})")?;
+    common::flush(w)
+}

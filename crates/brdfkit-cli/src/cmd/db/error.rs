@@ -1,5 +1,94 @@
-//! placeholder
-use anyhow::Result;
+//! `brdfkit db error --model MODEL TABLE... [--plot F.png|F.svg] [--json]`.
+
+use crate::common;
+use anyhow::{Result, anyhow};
+use brdfkit_datadriven::metrics::{BinGeometry, Errors, errors};
+use brdfkit_render::plot::{Curve, PALETTE, XyPlot};
+use std::io::Write;
+use std::path::PathBuf;
+
 #[derive(clap::Args)]
-pub struct Args {}
-pub fn run(_a: Args) -> Result<()> { Err(anyhow::anyhow!("not yet")) }
+pub struct Args {
+    #[arg(long)]
+    model: String,
+    /// MERL tables (.binary)
+    #[arg(required = true)]
+    tables: Vec<String>,
+    /// Also draw the ngan error against the number of components (.png or .svg)
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// JSON instead of the table
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(&a.model)?;
+    if let Some(p) = &a.plot {
+        super::check_out_dir(p)?;
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext != "png" && ext != "svg" {
+            return Err(anyhow!("--plot '{}' must end in .png or .svg", p.display()));
+        }
+    }
+    let geo = BinGeometry::of(&model.bins);
+    let mut all: Vec<(String, Vec<Errors>)> = Vec::new();
+    for t in &a.tables {
+        let table = super::read_table(t)?;
+        let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
+        let x = model.map(&rho);
+        let c = model.project_mapped(&x, model.k);
+        let errs: Vec<Errors> = (0..=model.k)
+            .map(|k| {
+                let xr = model.reconstruct_mapped(&c[..k]);
+                let mut rr = model.unmap(&xr);
+                for v in &mut rr {
+                    *v = v.max(0.0);
+                }
+                errors(&geo, &rho, &rr, &x, &xr)
+            })
+            .collect();
+        all.push((t.clone(), errs));
+    }
+    let mut w = common::stdout();
+    if a.json {
+        let v: Vec<serde_json::Value> = all
+            .iter()
+            .map(|(t, e)| serde_json::json!({"table": t, "errors": e.iter().enumerate().map(|(k, e)| serde_json::json!({"components": k, "mapped": e.mapped, "ngan": e.ngan, "log": e.log})).collect::<Vec<_>>()}))
+            .collect();
+        writeln!(w, "{}", serde_json::to_string_pretty(&v)?)?;
+    } else {
+        writeln!(w, "table  components  mapped_rms  ngan  log")?;
+        for (t, errs) in &all {
+            for (k, e) in errs.iter().enumerate() {
+                writeln!(w, "{t}  {k}  {:.6e}  {:.6e}  {:.6e}", e.mapped, e.ngan, e.log)?;
+            }
+        }
+    }
+    if let Some(p) = &a.plot {
+        let curves: Vec<Curve> = all
+            .iter()
+            .enumerate()
+            .map(|(i, (t, e))| Curve {
+                label: std::path::Path::new(t).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+                color: PALETTE[i % PALETTE.len()],
+                points: e.iter().enumerate().map(|(k, e)| (k as f64, e.ngan)).collect(),
+                dashed: false,
+            })
+            .collect();
+        let step = (model.k as f64 / 9.0).ceil().max(1.0) as usize;
+        let ticks: Vec<f64> = (0..=model.k).step_by(step).map(|k| k as f64).collect();
+        let plot = XyPlot {
+            title: "reconstruction error against components",
+            x_label: "components",
+            y_label: "ngan error (cosine-weighted RMS, 1/sr)",
+            x_range: (0.0, model.k as f64),
+            y_range: None,
+            x_ticks: &ticks,
+            curves: &curves,
+        };
+        plot.draw(800, 480).save(p).map_err(|e| anyhow!("{e}"))?;
+        writeln!(w, "wrote {}", p.display())?;
+    }
+    common::flush(w)
+}

@@ -5,6 +5,7 @@
 
 mod build;
 mod classify;
+mod compare;
 mod directions;
 mod error;
 mod info;
@@ -47,6 +48,8 @@ enum Cmd {
     Navigate(navigate::Args),
     /// A 2D map of the database, each material a rendered sphere
     Map(map::Args),
+    /// The nonlinear embedding against PCA (leave-one-out) and the validity of random points
+    Compare(compare::Args),
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -61,6 +64,7 @@ pub fn run(a: Args) -> Result<()> {
         Cmd::Classify(a) => classify::run(a),
         Cmd::Navigate(a) => navigate::run(a),
         Cmd::Map(a) => map::run(a),
+        Cmd::Compare(a) => compare::run(a),
     }
 }
 

@@ -1,5 +1,95 @@
-//! placeholder
-use anyhow::Result;
+//! `brdfkit db reconstruct (TABLE | --coords FILE.json | --samples FILE.csv) --model MODEL
+//! [--components K] [--embedded] --out T.binary`.
+
+use crate::common;
+use anyhow::{Result, anyhow};
+use brdfkit_datadriven::sparse;
+use std::io::Write;
+use std::path::PathBuf;
+
 #[derive(clap::Args)]
-pub struct Args {}
-pub fn run(_a: Args) -> Result<()> { Err(anyhow::anyhow!("not yet")) }
+pub struct Args {
+    /// A MERL table to project and reconstruct
+    table: Option<String>,
+    #[arg(long)]
+    model: String,
+    /// Coordinates: a JSON array of numbers, or an object with "coordinates" (as `db project
+    /// --json` prints)
+    #[arg(long, conflicts_with_all = ["table", "samples"])]
+    coords: Option<String>,
+    /// Scattered measurements, lines `wi_x wi_y wi_z wo_x wo_y wo_z r g b`: the whole table is
+    /// fitted by regularised least squares on the basis
+    #[arg(long, conflicts_with = "table")]
+    samples: Option<String>,
+    /// Components used (default: all the model keeps)
+    #[arg(long)]
+    components: Option<usize>,
+    /// With --coords: the coordinates are in the nonlinear embedding
+    #[arg(long)]
+    embedded: bool,
+    /// Regularisation of --samples: the variance of a measurement's misfit in mapped units
+    #[arg(long, default_value_t = 0.01)]
+    lambda: f64,
+    /// The reconstructed table (.binary)
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(&a.model)?;
+    let k = super::components(&model, a.components)?;
+    super::check_out_dir(&a.out)?;
+    let mut w = common::stdout();
+    let coords: Vec<f64> = match (&a.table, &a.coords, &a.samples) {
+        (Some(t), None, None) => {
+            let table = super::read_table(t)?;
+            let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
+            let c = model.project_mapped(&model.map(&rho), k);
+            if a.embedded {
+                let e = model.embedding.as_ref().ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
+                let full = model.project_mapped(&model.map(&rho), model.k);
+                e.decode(&e.encode(&full[..e.input_dim]))
+            } else {
+                c
+            }
+        }
+        (None, Some(f), None) => {
+            let text = std::fs::read_to_string(f).map_err(|e| anyhow!("cannot read '{f}': {}", brdfkit::material::io_reason(&e)))?;
+            let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| anyhow!("'{f}': invalid JSON: {e}"))?;
+            let arr = v.get("coordinates").unwrap_or(&v).as_array().ok_or_else(|| anyhow!("'{f}': expected an array of numbers or {{\"coordinates\": [...]}}"))?;
+            let c: Vec<f64> = arr
+                .iter()
+                .map(|x| x.as_f64().filter(|v| v.is_finite()))
+                .collect::<Option<_>>()
+                .ok_or_else(|| anyhow!("'{f}': the coordinates must be finite numbers"))?;
+            if a.embedded {
+                let e = model.embedding.as_ref().ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
+                if c.len() != e.dim {
+                    return Err(anyhow!("'{f}': {} coordinates, the embedding has {}", c.len(), e.dim));
+                }
+                e.decode(&c)
+            } else {
+                if c.is_empty() || c.len() > model.k {
+                    return Err(anyhow!("'{f}': {} coordinates, the model has 1 to {}", c.len(), model.k));
+                }
+                c[..c.len().min(k)].to_vec()
+            }
+        }
+        (None, None, Some(s)) => {
+            if !(a.lambda > 0.0 && a.lambda.is_finite()) {
+                return Err(anyhow!("--lambda must be a positive number, got {}", a.lambda));
+            }
+            let text = std::fs::read_to_string(s).map_err(|e| anyhow!("cannot read '{s}': {}", brdfkit::material::io_reason(&e)))?;
+            let samples = sparse::parse_samples(&text, s).map_err(|e| anyhow!("{e}"))?;
+            let fit = sparse::fit_samples(&model, &samples, k, a.lambda).map_err(|e| anyhow!("{e}"))?;
+            writeln!(w, "samples used: {} (skipped {})", fit.used, fit.skipped)?;
+            writeln!(w, "condition number: {:.3e}", fit.condition)?;
+            fit.coords
+        }
+        _ => return Err(anyhow!("give one of TABLE, --coords FILE or --samples FILE")),
+    };
+    let rho = model.decode(&coords);
+    model.to_table(&rho).write(&a.out).map_err(|e| anyhow!("{e}"))?;
+    writeln!(w, "wrote {} ({} components)", a.out.display(), coords.len())?;
+    common::flush(w)
+}
