@@ -235,16 +235,12 @@ impl Model {
                 |mut acc, ci| {
                     let a = ci * chunk;
                     let b = (a + chunk).min(n);
-                    let mut part = vec![0f32; k];
                     for m in a..b {
-                        let d = x[m] - self.mean[m];
+                        let d = x[m] as f64 - self.mean[m] as f64;
                         let row = &basis[m * kk..m * kk + k];
-                        for (p, u) in part.iter_mut().zip(row) {
-                            *p += d * u;
+                        for (p, u) in acc.iter_mut().zip(row) {
+                            *p += d * *u as f64;
                         }
-                    }
-                    for (s, p) in acc.iter_mut().zip(part) {
-                        *s += p as f64;
                     }
                     acc
                 },
@@ -256,18 +252,18 @@ impl Model {
     pub fn reconstruct_mapped(&self, c: &[f64]) -> Vec<f32> {
         let kk = self.k;
         let k = c.len().min(kk);
-        let cf: Vec<f32> = c[..k].iter().map(|&v| v as f32).collect();
+        let cf = &c[..k];
         let basis = self.basis();
         let mut x = vec![0f32; self.mean.len()];
         x.par_chunks_mut(4096).enumerate().for_each(|(ci, out)| {
             for (o, v) in out.iter_mut().enumerate() {
                 let m = ci * 4096 + o;
                 let row = &basis[m * kk..m * kk + k];
-                let mut s = 0f32;
-                for (u, c) in row.iter().zip(&cf) {
-                    s += u * c;
+                let mut s = 0f64;
+                for (u, c) in row.iter().zip(cf) {
+                    s += *u as f64 * c;
                 }
-                *v = self.mean[m] + s;
+                *v = (self.mean[m] as f64 + s) as f32;
             }
         });
         x

@@ -27,6 +27,26 @@ pub enum Label {
     Unclear,
 }
 
+/// The 16 traits of Matusik et al. 2003.
+pub const KNOWN_TRAITS: [&str; 16] = [
+    "redness",
+    "greenness",
+    "blueness",
+    "specularness",
+    "diffuseness",
+    "glossiness",
+    "metallic-like",
+    "plastic-like",
+    "roughness",
+    "silverness",
+    "gold-like",
+    "fabric-like",
+    "acrylic-like",
+    "greasiness",
+    "dustiness",
+    "rubber-like",
+];
+
 /// LABELS.csv: materials x traits.
 #[derive(Clone, Debug)]
 pub struct Labels {
@@ -36,8 +56,9 @@ pub struct Labels {
 }
 
 impl Labels {
-    /// Parse a label file against the model's materials.
-    pub fn parse(text: &str, name: &str, model: &Model) -> Result<Labels> {
+    /// Parse a label file against the model's materials. Trait names must be among
+    /// [`KNOWN_TRAITS`] unless `custom` is set.
+    pub fn parse(text: &str, name: &str, model: &Model, custom: bool) -> Result<Labels> {
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
         let (_, header) = lines.next().ok_or_else(|| Error::new(format!("'{name}' is empty (needs a header material,trait1,...)")))?;
         let cols: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
@@ -48,6 +69,12 @@ impl Labels {
         for (i, t) in traits.iter().enumerate() {
             if t.is_empty() {
                 return Err(Error::new(format!("'{name}': trait {} of the header has no name", i + 1)));
+            }
+            if !custom && !KNOWN_TRAITS.contains(&t.as_str()) {
+                return Err(Error::new(format!(
+                    "'{name}': unknown trait '{t}' in the header (the traits of Matusik et al. 2003 are {}; --custom-traits accepts any name)",
+                    KNOWN_TRAITS.join(", ")
+                )));
             }
             if traits[..i].contains(t) {
                 return Err(Error::new(format!("'{name}': the trait '{t}' appears twice in the header")));

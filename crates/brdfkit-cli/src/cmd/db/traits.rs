@@ -17,11 +17,14 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// The SVMs' features: the first K coordinates
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 5)]
     components: usize,
     /// The SVMs' C (soft margin)
     #[arg(long, default_value_t = 1.0)]
     c: f64,
+    /// Accept trait names other than the 16 of Matusik et al. 2003
+    #[arg(long)]
+    custom_traits: bool,
     #[arg(long, short)]
     quiet: bool,
 }
@@ -34,7 +37,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     let text = std::fs::read_to_string(&a.labels)
         .map_err(|e| anyhow!("cannot read '{}': {}", a.labels, brdfkit::material::io_reason(&e)))?;
-    let labels = Labels::parse(&text, &a.labels, &model).map_err(|e| anyhow!("{e}"))?;
+    let labels = Labels::parse(&text, &a.labels, &model, a.custom_traits).map_err(|e| anyhow!("{e}"))?;
     let set = with_progress(a.quiet, |p| TraitSet::train(&model, &labels, a.components, a.c, p)).map_err(|e| anyhow!("{e}"))?;
     let json = serde_json::to_string_pretty(&set)?;
     brdfkit_render::image::write_atomic(&a.out, json.as_bytes()).map_err(|e| anyhow!("{e}"))?;
