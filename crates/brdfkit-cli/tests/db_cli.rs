@@ -129,7 +129,8 @@ fn info_project_reconstruct_and_error() {
     let dirs = d.dir.join("dirs.csv");
     let out = ok(&brdfkit(&["db", "directions", "--model", s(&d.model), "--n", "12", "--out", s(&dirs)]));
     assert!(out.contains("condition number"), "{out}");
-    let lines: Vec<String> = std::fs::read_to_string(&dirs).unwrap().lines().filter(|l| !l.starts_with('#')).map(String::from).collect();
+    let lines: Vec<String> =
+        std::fs::read_to_string(&dirs).unwrap().lines().filter(|l| !l.starts_with('#')).map(String::from).collect();
     assert_eq!(lines.len(), 12);
     let samples = d.dir.join("samples.csv");
     // A constant measured value at every direction: a valid input of the right shape.
@@ -155,14 +156,48 @@ fn traits_classify_navigate_and_map() {
     let steps = d.dir.join("steps");
     let sweep = d.dir.join("sweep.png");
     let out = ok(&brdfkit(&[
-        "db", "navigate", "--material", &d.names[1], "--model", s(&d.model), "--traits", s(&traits), "--trait",
-        "specularness", "--amount", "1.5", "--steps", "2", "--out", s(&steps), "--sweep", s(&sweep), "--cell", "32",
-        "--spp", "2",
+        "db",
+        "navigate",
+        "--material",
+        &d.names[1],
+        "--model",
+        s(&d.model),
+        "--traits",
+        s(&traits),
+        "--trait",
+        "specularness",
+        "--amount",
+        "1.5",
+        "--steps",
+        "2",
+        "--out",
+        s(&steps),
+        "--sweep",
+        s(&sweep),
+        "--cell",
+        "32",
+        "--spp",
+        "2",
     ]));
     assert!(steps.join("step-1.binary").exists() && steps.join("step-2.binary").exists(), "{out}");
     assert!(sweep.exists());
     let map = d.dir.join("map.png");
-    ok(&brdfkit(&["db", "map", "--model", s(&d.model), "--out", s(&map), "--width", "400", "--height", "300", "--cell", "24", "--spp", "2"]));
+    ok(&brdfkit(&[
+        "db",
+        "map",
+        "--model",
+        s(&d.model),
+        "--out",
+        s(&map),
+        "--width",
+        "400",
+        "--height",
+        "300",
+        "--cell",
+        "24",
+        "--spp",
+        "2",
+    ]));
     assert!(map.exists());
     let out = ok(&brdfkit(&["db", "compare", "--model", s(&d.model), "--dims", "2", "--random", "3", "--quiet"]));
     assert!(out.contains("charting"), "{out}");
@@ -194,11 +229,20 @@ fn a_label_file_naming_unknown_materials_or_traits() {
     let out = d.dir.join("bad-traits.json");
     let bad = d.dir.join("bad-material.csv");
     std::fs::write(&bad, format!("material,glossiness\n{},yes\nno-such-material,no\n", d.names[0])).unwrap();
-    one_line_error(&brdfkit(&["db", "traits", s(&bad), "--model", s(&d.model), "--out", s(&out)]), "unknown material 'no-such-material'");
+    one_line_error(
+        &brdfkit(&["db", "traits", s(&bad), "--model", s(&d.model), "--out", s(&out)]),
+        "unknown material 'no-such-material'",
+    );
     std::fs::write(&bad, format!("material,shininess\n{},yes\n", d.names[0])).unwrap();
-    one_line_error(&brdfkit(&["db", "traits", s(&bad), "--model", s(&d.model), "--out", s(&out)]), "unknown trait 'shininess'");
+    one_line_error(
+        &brdfkit(&["db", "traits", s(&bad), "--model", s(&d.model), "--out", s(&out)]),
+        "unknown trait 'shininess'",
+    );
     std::fs::write(&bad, format!("material,glossiness\n{},maybe\n", d.names[0])).unwrap();
-    one_line_error(&brdfkit(&["db", "traits", s(&bad), "--model", s(&d.model), "--out", s(&out)]), "must be yes, no or unclear");
+    one_line_error(
+        &brdfkit(&["db", "traits", s(&bad), "--model", s(&d.model), "--out", s(&out)]),
+        "must be yes, no or unclear",
+    );
     assert!(!out.exists());
 }
 
@@ -210,8 +254,20 @@ fn an_unknown_trait() {
     let out = d.dir.join("nav.binary");
     one_line_error(
         &brdfkit(&[
-            "db", "navigate", "--material", &d.names[0], "--model", s(&d.model), "--traits", s(&traits), "--trait",
-            "sparkliness", "--amount", "1", "--out", s(&out),
+            "db",
+            "navigate",
+            "--material",
+            &d.names[0],
+            "--model",
+            s(&d.model),
+            "--traits",
+            s(&traits),
+            "--trait",
+            "sparkliness",
+            "--amount",
+            "1",
+            "--out",
+            s(&out),
         ]),
         "unknown trait 'sparkliness'",
     );
@@ -226,7 +282,10 @@ fn a_corrupt_model_file() {
     std::fs::write(&bad, &bytes[..bytes.len() / 3]).unwrap();
     one_line_error(&brdfkit(&["db", "info", s(&bad)]), "not a valid brdfkit model file");
     std::fs::write(&bad, b"{\"not\": \"a model\"}").unwrap();
-    one_line_error(&brdfkit(&["db", "project", s(&table(&d.names[0])), "--model", s(&bad)]), "not a valid brdfkit model file");
+    one_line_error(
+        &brdfkit(&["db", "project", s(&table(&d.names[0])), "--model", s(&bad)]),
+        "not a valid brdfkit model file",
+    );
     let missing = d.dir.join("missing.safetensors");
     one_line_error(&brdfkit(&["db", "info", s(&missing)]), "cannot read");
 }
@@ -235,12 +294,35 @@ fn a_corrupt_model_file() {
 fn other_bad_arguments() {
     let d = db();
     let out = d.dir.join("x.binary");
-    one_line_error(&brdfkit(&["db", "build", s(&shared("merl-fits/materials.jsonl")), "--out", s(&out), "--mapping", "sqrt"]), "--mapping 'sqrt'");
-    one_line_error(&brdfkit(&["db", "reconstruct", s(&table(&d.names[0])), "--model", s(&d.model), "--components", "99", "--out", s(&out)]), "--components 99");
+    one_line_error(
+        &brdfkit(&["db", "build", s(&shared("merl-fits/materials.jsonl")), "--out", s(&out), "--mapping", "sqrt"]),
+        "--mapping 'sqrt'",
+    );
+    one_line_error(
+        &brdfkit(&[
+            "db",
+            "reconstruct",
+            s(&table(&d.names[0])),
+            "--model",
+            s(&d.model),
+            "--components",
+            "99",
+            "--out",
+            s(&out),
+        ]),
+        "--components 99",
+    );
     let nofolder = d.dir.join("no/such/folder/m.safetensors");
-    one_line_error(&brdfkit(&["db", "build", s(&shared("merl-fits/materials.jsonl")), "--out", s(&nofolder)]), "does not exist");
+    one_line_error(
+        &brdfkit(&["db", "build", s(&shared("merl-fits/materials.jsonl")), "--out", s(&nofolder)]),
+        "does not exist",
+    );
     let jl = d.dir.join("bad.jsonl");
-    std::fs::write(&jl, "{\"name\": \"x\", \"material\": {\"type\": \"lambertian\", \"reflectance\": 0.5}}\n{\"name\": \"y\"}\n").unwrap();
+    std::fs::write(
+        &jl,
+        "{\"name\": \"x\", \"material\": {\"type\": \"lambertian\", \"reflectance\": 0.5}}\n{\"name\": \"y\"}\n",
+    )
+    .unwrap();
     one_line_error(&brdfkit(&["db", "build", s(&jl), "--out", s(&out)]), "line 2: needs a \"material\"");
     std::fs::write(&jl, "{\"name\": \"x\", \"material\": {\"type\": \"lambertian\", \"reflectance\": -1}}\n").unwrap();
     one_line_error(&brdfkit(&["db", "build", s(&jl), "--out", s(&out)]), "line 1: material");

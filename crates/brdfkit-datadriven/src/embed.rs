@@ -180,7 +180,9 @@ impl Embedding {
             for i in 0..b {
                 m[(i, i)] += ridge;
             }
-            chol.push(linalg::cholesky_lower(m).ok_or_else(|| Error::new("charting: a chart's normaliser is singular"))?);
+            chol.push(
+                linalg::cholesky_lower(m).ok_or_else(|| Error::new("charting: a chart's normaliser is singular"))?,
+            );
         }
         // A = L^-1 M (kc*b x n), column i = blocks of L_k^-1 p_k(y_i) [u; 1].
         let mut amat = Mat::<f64>::zeros(kc * b, n);
@@ -362,7 +364,8 @@ impl Embedding {
             }
         }
         let n = self.points.nrows();
-        let pts: Vec<f64> = (0..n).flat_map(|i| (0..d).map(move |c| (i, c))).map(|(i, c)| self.points[(i, c)]).collect();
+        let pts: Vec<f64> =
+            (0..n).flat_map(|i| (0..d).map(move |c| (i, c))).map(|(i, c)| self.points[(i, c)]).collect();
         vec![
             ("centres".into(), vec![kc, p], centres),
             ("directions".into(), vec![kc, p, d], dirs),
@@ -466,7 +469,13 @@ pub struct LooRow {
 /// Leave-one-out reconstruction of every material of a database from the others: PCA with D
 /// components against the embedding of dimension D learned in the training set's first `k` PCA
 /// coordinates. `coords` is N x r (all components); `columns` the model's M, for the RMS.
-pub fn leave_one_out(coords: &Mat<f64>, k: usize, dims: &[usize], columns: usize, progress: &crate::Progress) -> Vec<LooRow> {
+pub fn leave_one_out(
+    coords: &Mat<f64>,
+    k: usize,
+    dims: &[usize],
+    columns: usize,
+    progress: &crate::Progress,
+) -> Vec<LooRow> {
     let (n, r) = (coords.nrows(), coords.ncols());
     (progress.start)("leave-one-out", (n * dims.len()) as u64);
     let per: Vec<Vec<(f64, f64, f64, f64, bool)>> = (0..n)
@@ -474,7 +483,8 @@ pub fn leave_one_out(coords: &Mat<f64>, k: usize, dims: &[usize], columns: usize
         .map(|h| {
             let train: Vec<usize> = (0..n).filter(|&i| i != h).collect();
             let nt = train.len();
-            let mean: Vec<f64> = (0..r).map(|c| train.iter().map(|&i| coords[(i, c)]).sum::<f64>() / nt as f64).collect();
+            let mean: Vec<f64> =
+                (0..r).map(|c| train.iter().map(|&i| coords[(i, c)]).sum::<f64>() / nt as f64).collect();
             let tc = Mat::from_fn(nt, r, |i, c| coords[(train[i], c)] - mean[c]);
             let g = linalg::mul(tc.as_ref(), tc.transpose());
             let (lam, v) = linalg::sym_eigen_desc(&g).expect("finite");

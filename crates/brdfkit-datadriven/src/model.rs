@@ -21,7 +21,7 @@
 //! | `coordinates` | F64 | [N, N-1] | each material's coordinates on every component |
 //! | `embed.*` | F64 | | the nonlinear embedding, when built (see `embed`) |
 
-use crate::embed::{Embedding, EmbedOptions};
+use crate::embed::{EmbedOptions, Embedding};
 use crate::linalg;
 use crate::mapping::{Mapping, cos_weight};
 use crate::source::Source;
@@ -487,10 +487,7 @@ impl Model {
             model.embedding = Some(Embedding::learn(&model.coordinate_matrix(k), e)?);
             (progress.inc)(1);
         }
-        Ok((
-            model,
-            BuildReport { candidates: nc, used: nu, components_asked: opts.components, components_kept: k },
-        ))
+        Ok((model, BuildReport { candidates: nc, used: nu, components_asked: opts.components, components_kept: k }))
     }
 
     /// The N x k matrix of the materials' first k coordinates.
@@ -547,14 +544,19 @@ impl Model {
         let info = HashMap::from([(META_KEY.to_string(), meta)]);
         let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         if !dir.is_dir() {
-            return Err(Error::new(format!("cannot write '{}': the folder '{}' does not exist", path.display(), dir.display())));
+            return Err(Error::new(format!(
+                "cannot write '{}': the folder '{}' does not exist",
+                path.display(),
+                dir.display()
+            )));
         }
         let tmp = temp_sibling(path);
         let res = safetensors::serialize_to_file(tensors, Some(info), &tmp)
             .map_err(|e| Error::new(format!("cannot write '{}': {e}", path.display())))
             .and_then(|_| {
-                std::fs::rename(&tmp, path)
-                    .map_err(|e| Error::new(format!("cannot write '{}': {}", path.display(), brdfkit::material::io_reason(&e))))
+                std::fs::rename(&tmp, path).map_err(|e| {
+                    Error::new(format!("cannot write '{}': {}", path.display(), brdfkit::material::io_reason(&e)))
+                })
             });
         if res.is_err() {
             let _ = std::fs::remove_file(&tmp);
@@ -584,9 +586,13 @@ impl Model {
             .ok_or_else(|| bad(format!("no '{META_KEY}' metadata")))?;
         let meta: Meta = serde_json::from_str(meta_json).map_err(|e| bad(format!("metadata: {e}")))?;
         if meta.format != FORMAT || meta.version != VERSION {
-            return Err(bad(format!("format '{}' version {} (this brdfkit reads {FORMAT} {VERSION})", meta.format, meta.version)));
+            return Err(bad(format!(
+                "format '{}' version {} (this brdfkit reads {FORMAT} {VERSION})",
+                meta.format, meta.version
+            )));
         }
-        let mapping = Mapping::from_name(&meta.mapping).ok_or_else(|| bad(format!("unknown mapping '{}'", meta.mapping)))?;
+        let mapping =
+            Mapping::from_name(&meta.mapping).ok_or_else(|| bad(format!("unknown mapping '{}'", meta.mapping)))?;
         let n = meta.names.len();
         if n < 2 {
             return Err(bad(format!("{n} materials")));
@@ -655,7 +661,9 @@ impl Model {
         let basis = if aligned {
             Store::Mapped { map, start: bs, len: bl }
         } else {
-            Store::Owned(map[bs..bs + bl].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4"))).collect())
+            Store::Owned(
+                map[bs..bs + bl].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4"))).collect(),
+            )
         };
         let cos: Vec<f32> = bins.par_iter().map(|&b| cos_weight(Bin::from_index(b as usize)) as f32).collect();
         let model = Model {

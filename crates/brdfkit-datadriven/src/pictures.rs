@@ -27,7 +27,12 @@ pub struct SphereStyle {
 }
 
 fn lighting() -> CellLighting {
-    CellLighting { env: Some(Arc::new(EnvMap::studio(STUDIO_HEIGHT))), lights: Vec::new(), ambient: Rgb::ZERO, show_background: true }
+    CellLighting {
+        env: Some(Arc::new(EnvMap::studio(STUDIO_HEIGHT))),
+        lights: Vec::new(),
+        ambient: Rgb::ZERO,
+        show_background: true,
+    }
 }
 
 fn settings(style: SphereStyle) -> Settings {
@@ -35,7 +40,13 @@ fn settings(style: SphereStyle) -> Settings {
 }
 
 /// A labelled row of spheres (`cols` a row), with an optional title.
-pub fn sphere_row(bsdfs: &[Bsdf], labels: &[String], cols: usize, style: SphereStyle, title: Option<&str>) -> Result<Raster> {
+pub fn sphere_row(
+    bsdfs: &[Bsdf],
+    labels: &[String],
+    cols: usize,
+    style: SphereStyle,
+    title: Option<&str>,
+) -> Result<Raster> {
     let s = settings(style);
     s.validate(style.cell, style.cell).map_err(|e| Error::new(e.to_string()))?;
     let cols = cols.clamp(1, bsdfs.len().max(1));

@@ -9,8 +9,8 @@
 //! both above the surface; for files, every bin.
 
 use crate::{Error, Result};
-use brdfkit::measured::merl::{BINS, Bin, MerlTable, PHI_D_RES, SCALE, THETA_D_RES, THETA_H_RES, directions};
 use brdfkit::material::MaterialDesc;
+use brdfkit::measured::merl::{BINS, Bin, MerlTable, PHI_D_RES, SCALE, THETA_D_RES, THETA_H_RES, directions};
 use brdfkit::{Bsdf, TransportMode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -121,8 +121,9 @@ impl Source {
     /// Open SOURCE: a folder of `.binary` tables or a `.jsonl` file. `exclude` names materials to
     /// leave out (each must exist).
     pub fn open(path: &Path, exclude: &[String]) -> Result<Source> {
-        let meta = std::fs::metadata(path)
-            .map_err(|e| Error::new(format!("cannot read '{}': {}", path.display(), brdfkit::material::io_reason(&e))))?;
+        let meta = std::fs::metadata(path).map_err(|e| {
+            Error::new(format!("cannot read '{}': {}", path.display(), brdfkit::material::io_reason(&e)))
+        })?;
         let mut src = if meta.is_dir() { Source::folder(path)? } else { Source::jsonl(path)? };
         for x in exclude {
             let Some(i) = src.names.iter().position(|n| n == x) else {
@@ -149,11 +150,14 @@ impl Source {
     }
 
     fn folder(dir: &Path) -> Result<Source> {
-        let rd = std::fs::read_dir(dir)
-            .map_err(|e| Error::new(format!("cannot read '{}': {}", dir.display(), brdfkit::material::io_reason(&e))))?;
+        let rd = std::fs::read_dir(dir).map_err(|e| {
+            Error::new(format!("cannot read '{}': {}", dir.display(), brdfkit::material::io_reason(&e)))
+        })?;
         let mut files: Vec<PathBuf> = rd
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("binary")))
+            .filter(|p| {
+                p.is_file() && p.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("binary"))
+            })
             .collect();
         files.sort();
         if files.is_empty() {
@@ -197,8 +201,9 @@ impl Source {
     }
 
     fn jsonl(path: &Path) -> Result<Source> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::new(format!("cannot read '{}': {}", path.display(), brdfkit::material::io_reason(&e))))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::new(format!("cannot read '{}': {}", path.display(), brdfkit::material::io_reason(&e)))
+        })?;
         let base = path.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_path_buf);
         let mut names = Vec::new();
         let mut bsdfs = Vec::new();
@@ -225,7 +230,10 @@ impl Source {
             bsdfs.push(bsdf);
         }
         if names.is_empty() {
-            return Err(Error::new(format!("'{}' holds no material (no {{\"name\", \"material\"}} line)", path.display())));
+            return Err(Error::new(format!(
+                "'{}' holds no material (no {{\"name\", \"material\"}} line)",
+                path.display()
+            )));
         }
         Ok(Source {
             names,

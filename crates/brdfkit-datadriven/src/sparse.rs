@@ -40,16 +40,27 @@ pub fn parse_samples(text: &str, name: &str) -> Result<Vec<Sample>> {
             continue;
         }
         let parts: Vec<&str> = line.split(|c: char| c == ',' || c.is_whitespace()).filter(|p| !p.is_empty()).collect();
-        if out.is_empty() && parts.iter().any(|p| p.parse::<f64>().is_err()) && parts.iter().all(|p| p.parse::<f64>().is_err()) {
+        if out.is_empty()
+            && parts.iter().any(|p| p.parse::<f64>().is_err())
+            && parts.iter().all(|p| p.parse::<f64>().is_err())
+        {
             continue; // a header
         }
         let at = || format!("'{name}' line {}", i + 1);
         if parts.len() != 9 {
-            return Err(Error::new(format!("{}: expected 9 numbers (wi_x wi_y wi_z wo_x wo_y wo_z r g b), got {}", at(), parts.len())));
+            return Err(Error::new(format!(
+                "{}: expected 9 numbers (wi_x wi_y wi_z wo_x wo_y wo_z r g b), got {}",
+                at(),
+                parts.len()
+            )));
         }
         let mut v = [0.0; 9];
         for (k, p) in parts.iter().enumerate() {
-            v[k] = p.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| Error::new(format!("{}: '{p}' is not a finite number", at())))?;
+            v[k] = p
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| Error::new(format!("{}: '{p}' is not a finite number", at())))?;
         }
         let wi = brdfkit::geometry::try_normalize(Vec3::new(v[0], v[1], v[2]));
         let wo = brdfkit::geometry::try_normalize(Vec3::new(v[3], v[4], v[5]));
@@ -215,18 +226,23 @@ pub fn choose_bins(model: &Model, count: usize, k: usize, lambda: f64, candidate
             .map(|i| {
                 // log det(I + Q inv Q^T) for the bin's 3 x k block Q.
                 let q = &rows[i];
-                let y: Vec<Vec<f64>> = q.iter().map(|r| (0..k).map(|a| (0..k).map(|b| inv[(a, b)] * r[b]).sum()).collect()).collect();
+                let y: Vec<Vec<f64>> =
+                    q.iter().map(|r| (0..k).map(|a| (0..k).map(|b| inv[(a, b)] * r[b]).sum()).collect()).collect();
                 let mut m = [[0.0; 3]; 3];
                 for a in 0..3 {
                     for b in 0..3 {
                         m[a][b] = (a == b) as u8 as f64 + q[a].iter().zip(&y[b]).map(|(x, z)| x * z).sum::<f64>();
                     }
                 }
-                let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                    - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
                     + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
                 (i, det)
             })
-            .reduce(|| (usize::MAX, f64::NEG_INFINITY), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+            .reduce(
+                || (usize::MAX, f64::NEG_INFINITY),
+                |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a },
+            );
         if best.0 == usize::MAX {
             break;
         }

@@ -59,8 +59,11 @@ impl Labels {
     /// Parse a label file against the model's materials. Trait names must be among
     /// [`KNOWN_TRAITS`] unless `custom` is set.
     pub fn parse(text: &str, name: &str, model: &Model, custom: bool) -> Result<Labels> {
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let (_, header) = lines.next().ok_or_else(|| Error::new(format!("'{name}' is empty (needs a header material,trait1,...)")))?;
+        let mut lines =
+            text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| Error::new(format!("'{name}' is empty (needs a header material,trait1,...)")))?;
         let cols: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         if cols.first().map(|s| s.as_str()) != Some("material") || cols.len() < 2 {
             return Err(Error::new(format!("'{name}': the header must be material,trait1,trait2,..., got '{header}'")));
@@ -186,7 +189,13 @@ fn decision(w: &[f64], b: f64, f: &[f64]) -> f64 {
 
 impl TraitSet {
     /// Train every trait of `labels` on the model's first `components` coordinates.
-    pub fn train(model: &Model, labels: &Labels, components: usize, c: f64, progress: &crate::Progress) -> Result<TraitSet> {
+    pub fn train(
+        model: &Model,
+        labels: &Labels,
+        components: usize,
+        c: f64,
+        progress: &crate::Progress,
+    ) -> Result<TraitSet> {
         let k = components.min(model.rank());
         if k == 0 {
             return Err(Error::new("--components must be at least 1"));
@@ -232,7 +241,8 @@ impl TraitSet {
                             Ok((w, b)) => {
                                 let mut right = 0;
                                 for h in 0..x.len() {
-                                    let xt: Vec<Vec<f64>> = (0..x.len()).filter(|&i| i != h).map(|i| x[i].clone()).collect();
+                                    let xt: Vec<Vec<f64>> =
+                                        (0..x.len()).filter(|&i| i != h).map(|i| x[i].clone()).collect();
                                     let yt: Vec<bool> = (0..y.len()).filter(|&i| i != h).map(|i| y[i]).collect();
                                     let ok = match fit_svm(&xt, &yt, c) {
                                         Ok((wt, bt)) => (decision(&wt, bt, &x[h]) >= 0.0) == y[h],
@@ -271,7 +281,8 @@ impl TraitSet {
 
     /// Read TRAITS.json and check it against the model.
     pub fn parse(text: &str, name: &str, model: &Model) -> Result<TraitSet> {
-        let t: TraitSet = serde_json::from_str(text).map_err(|e| Error::new(format!("'{name}': not a traits file: {e}")))?;
+        let t: TraitSet =
+            serde_json::from_str(text).map_err(|e| Error::new(format!("'{name}': not a traits file: {e}")))?;
         if t.format != TRAITS_FORMAT {
             return Err(Error::new(format!("'{name}': format '{}', expected '{TRAITS_FORMAT}'", t.format)));
         }
@@ -282,7 +293,8 @@ impl TraitSet {
             return Err(Error::new(format!("'{name}': {} components do not fit the model", t.components)));
         }
         for tr in &t.traits {
-            if tr.untrained.is_none() && (tr.weights.len() != t.components || tr.weights.iter().any(|v| !v.is_finite())) {
+            if tr.untrained.is_none() && (tr.weights.len() != t.components || tr.weights.iter().any(|v| !v.is_finite()))
+            {
                 return Err(Error::new(format!("'{name}': trait '{}' has bad weights", tr.name)));
             }
         }
@@ -386,7 +398,14 @@ pub fn navigate(
         c = model.project_mapped(&model.map(&rho), k);
         let mut full = c.clone();
         full.resize(model.rank(), 0.0);
-        out.push(Step { score: set.score(t, &full), coords: c.clone(), rho, max_albedo, energy_scale, clamped_negative: neg });
+        out.push(Step {
+            score: set.score(t, &full),
+            coords: c.clone(),
+            rho,
+            max_albedo,
+            energy_scale,
+            clamped_negative: neg,
+        });
     }
     Ok(out)
 }

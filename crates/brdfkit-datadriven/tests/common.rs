@@ -12,7 +12,8 @@ pub fn shared(rel: &str) -> PathBuf {
 /// The lines of materials.jsonl picked by `pick(line_index)`, written to a file in `dir`.
 pub fn subset(dir: &std::path::Path, name: &str, pick: impl Fn(usize) -> bool) -> PathBuf {
     let text = std::fs::read_to_string(shared("merl-fits/materials.jsonl")).expect("materials.jsonl");
-    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).enumerate().filter(|(i, _)| pick(*i)).map(|(_, l)| l).collect();
+    let lines: Vec<&str> =
+        text.lines().filter(|l| !l.trim().is_empty()).enumerate().filter(|(i, _)| pick(*i)).map(|(_, l)| l).collect();
     let p = dir.join(name);
     std::fs::write(&p, lines.join("\n") + "\n").expect("write subset");
     p

@@ -38,7 +38,8 @@ fn reference() -> serde_json::Value {
 fn check_singular_values(model: &Model, mapping: &str) {
     let r = reference();
     let want: Vec<f64> = r["mappings"][mapping].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-    let names: Vec<String> = r["materials"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
+    let names: Vec<String> =
+        r["materials"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
     assert_eq!(names, model.names);
     assert_eq!(r["bins_used"].as_u64().unwrap() as usize, model.bins.len());
     assert_eq!(want.len(), model.singular_values.len());
@@ -159,7 +160,8 @@ fn the_model_file_round_trips_and_corruption_is_an_error() {
     }
     let mut flipped = bytes.clone();
     let key = "components\\\":11";
-    let meta_at = std::str::from_utf8(&bytes[8..8 + n]).unwrap().find(key).expect("the component count in the metadata") + 8;
+    let meta_at =
+        std::str::from_utf8(&bytes[8..8 + n]).unwrap().find(key).expect("the component count in the metadata") + 8;
     flipped[meta_at + key.len() - 2] = b'9';
     std::fs::write(&bad, &flipped).unwrap();
     assert!(Model::load(&bad).is_err(), "a wrong component count in the metadata loaded");
@@ -185,7 +187,11 @@ fn a_member_reconstructs_from_a_few_samples_at_the_chosen_directions() {
             .map(|&b| {
                 let (wi, wo) = sparse::bin_directions(b);
                 let j = index[&b];
-                sparse::Sample { wi, wo, value: brdfkit::Rgb::new(rho[3 * j] as f64, rho[3 * j + 1] as f64, rho[3 * j + 2] as f64) }
+                sparse::Sample {
+                    wi,
+                    wo,
+                    value: brdfkit::Rgb::new(rho[3 * j] as f64, rho[3 * j + 1] as f64, rho[3 * j + 2] as f64),
+                }
             })
             .collect();
         let fit = sparse::fit_samples(m, &samples, m.k, lambda).unwrap();
@@ -197,7 +203,10 @@ fn a_member_reconstructs_from_a_few_samples_at_the_chosen_directions() {
     let e_chosen = fit_at(&bins);
     let x = m.map(&rho);
     let spread = (x.iter().zip(&m.mean).map(|(a, b)| ((a - b) as f64).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
-    assert!(e_chosen < 0.05 * spread, "20 chosen samples: mapped RMS {e_chosen} against the material's spread {spread}");
+    assert!(
+        e_chosen < 0.05 * spread,
+        "20 chosen samples: mapped RMS {e_chosen} against the material's spread {spread}"
+    );
 }
 
 #[test]

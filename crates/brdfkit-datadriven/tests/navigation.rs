@@ -19,7 +19,8 @@ fn navigation_along_traits_changes_the_table_in_the_traits_direction() {
     let jsonl = common::subset(dir.path(), "m25.jsonl", |i| i % 4 == 3);
     let src = Source::open(&jsonl, &[]).unwrap();
     let (model, _) =
-        Model::build(&src, &BuildOptions { mapping: Mapping::Nielsen, components: 24, embed: None }, &Progress::none()).unwrap();
+        Model::build(&src, &BuildOptions { mapping: Mapping::Nielsen, components: 24, embed: None }, &Progress::none())
+            .unwrap();
     let labels_path = common::labels_for(dir.path(), &model.names);
     let labels = Labels::parse(&std::fs::read_to_string(&labels_path).unwrap(), "labels.csv", &model, false).unwrap();
     // Five features: with about twenty labelled materials a trait, more overfit (at ten, the

@@ -60,7 +60,12 @@ pub fn run(a: Args) -> Result<()> {
     writeln!(w, "materials: {}", model.n())?;
     writeln!(w, "mapping: {}", model.mapping.name())?;
     writeln!(w, "bins used: {} of {}", report.used, brdfkit::measured::merl::BINS)?;
-    writeln!(w, "bins left out: {} never measured, {} invalid in some table", model.left_out.never_measured, model.left_out.invalid.len())?;
+    writeln!(
+        w,
+        "bins left out: {} never measured, {} invalid in some table",
+        model.left_out.never_measured,
+        model.left_out.invalid.len()
+    )?;
     for (name, count) in &model.left_out.invalid_per_table {
         writeln!(w, "  {name}: {count} invalid bins")?;
     }

@@ -16,7 +16,8 @@ pub struct Args {
 }
 
 pub fn load_traits(path: &str, model: &brdfkit_datadriven::Model) -> Result<TraitSet> {
-    let text = std::fs::read_to_string(path).map_err(|e| anyhow!("cannot read '{path}': {}", brdfkit::material::io_reason(&e)))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow!("cannot read '{path}': {}", brdfkit::material::io_reason(&e)))?;
     TraitSet::parse(&text, path, model).map_err(|e| anyhow!("{e}"))
 }
 

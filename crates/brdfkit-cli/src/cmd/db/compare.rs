@@ -31,7 +31,11 @@ pub fn run(a: Args) -> Result<()> {
     let max = model.k.min(model.n().saturating_sub(3));
     for &d in &a.dims {
         if d == 0 || d > max {
-            return Err(anyhow!("--dims: {d} must be in [1, {max}] for this model ({} materials, {} components)", model.n(), model.k));
+            return Err(anyhow!(
+                "--dims: {d} must be in [1, {max}] for this model ({} materials, {} components)",
+                model.n(),
+                model.k
+            ));
         }
     }
     if a.random > 100_000 {
@@ -46,13 +50,25 @@ pub fn run(a: Args) -> Result<()> {
     };
     let mut w = common::stdout();
     if a.json {
-        writeln!(w, "{}", serde_json::to_string_pretty(&serde_json::json!({"leave_one_out": loo, "random_points": validity}))?)?;
+        writeln!(
+            w,
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({"leave_one_out": loo, "random_points": validity}))?
+        )?;
         return common::flush(w);
     }
-    writeln!(w, "leave-one-out over {} materials (mapped-space RMS error; relative: |error| / |material - mean|)", model.n())?;
+    writeln!(
+        w,
+        "leave-one-out over {} materials (mapped-space RMS error; relative: |error| / |material - mean|)",
+        model.n()
+    )?;
     writeln!(w, "D  pca_rms  charting_rms  pca_relative  charting_relative  charting_failures")?;
     for r in &loo {
-        writeln!(w, "{}  {:.5}  {:.5}  {:.4}  {:.4}  {}", r.dim, r.pca_rms, r.embed_rms, r.pca_relative, r.embed_relative, r.failures)?;
+        writeln!(
+            w,
+            "{}  {:.5}  {:.5}  {:.4}  {:.4}  {}",
+            r.dim, r.pca_rms, r.embed_rms, r.pca_relative, r.embed_relative, r.failures
+        )?;
     }
     if !validity.is_empty() {
         writeln!(w, "random points decoding to a valid BRDF (non-negative, albedo <= 1 at every theta_o)")?;

@@ -43,7 +43,9 @@ pub fn run(a: Args) -> Result<()> {
     }
     super::check_out_dir(&a.out)?;
     let bins = sparse::choose_bins(&model, a.n, k, a.lambda, a.candidates, a.seed);
-    let mut text = String::from("# wi_x,wi_y,wi_z,wo_x,wo_y,wo_z: measurement directions (bin centres) from brdfkit db directions\n");
+    let mut text = String::from(
+        "# wi_x,wi_y,wi_z,wo_x,wo_y,wo_z: measurement directions (bin centres) from brdfkit db directions\n",
+    );
     for &b in &bins {
         let (wi, wo) = sparse::bin_directions(b);
         text.push_str(&format!("{:.9},{:.9},{:.9},{:.9},{:.9},{:.9}\n", wi.x, wi.y, wi.z, wo.x, wo.y, wo.z));

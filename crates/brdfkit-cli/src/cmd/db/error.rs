@@ -70,7 +70,10 @@ pub fn run(a: Args) -> Result<()> {
             .iter()
             .enumerate()
             .map(|(i, (t, e))| Curve {
-                label: std::path::Path::new(t).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+                label: std::path::Path::new(t)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
                 color: PALETTE[i % PALETTE.len()],
                 points: e.iter().enumerate().map(|(k, e)| (k as f64, e.ngan)).collect(),
                 dashed: false,

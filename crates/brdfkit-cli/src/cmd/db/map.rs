@@ -38,7 +38,10 @@ pub fn run(a: Args) -> Result<()> {
         return Err(anyhow!("--width and --height must be in [200, 8000] and --cell in [16, 512]"));
     }
     let (points, axes): (Vec<(f64, f64)>, (&str, &str)) = if a.embedded {
-        let e = model.embedding.as_ref().ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
+        let e = model
+            .embedding
+            .as_ref()
+            .ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
         if e.dim < 2 {
             return Err(anyhow!("the embedding has one dimension; a map needs two"));
         }
@@ -47,12 +50,24 @@ pub fn run(a: Args) -> Result<()> {
         if model.rank() < 2 {
             return Err(anyhow!("the model has one component; a map needs two"));
         }
-        ((0..model.n()).map(|i| (model.coords_of(i)[0], model.coords_of(i)[1])).collect(), ("component 1", "component 2"))
+        (
+            (0..model.n()).map(|i| (model.coords_of(i)[0], model.coords_of(i)[1])).collect(),
+            ("component 1", "component 2"),
+        )
     };
-    let bsdfs: Vec<_> = (0..model.n()).map(|i| bsdf_of(&model, &model.decode(&model.coords_of(i)[..model.k]))).collect();
+    let bsdfs: Vec<_> =
+        (0..model.n()).map(|i| bsdf_of(&model, &model.decode(&model.coords_of(i)[..model.k]))).collect();
     let title = format!("{} materials, {} mapping", model.n(), model.mapping.name());
-    let pic = map_picture(&points, &bsdfs, &model.names, axes, (a.width, a.height), SphereStyle { cell: a.cell, spp: a.spp }, &title)
-        .map_err(|e| anyhow!("{e}"))?;
+    let pic = map_picture(
+        &points,
+        &bsdfs,
+        &model.names,
+        axes,
+        (a.width, a.height),
+        SphereStyle { cell: a.cell, spp: a.spp },
+        &title,
+    )
+    .map_err(|e| anyhow!("{e}"))?;
     pic.save_png(&a.out).map_err(|e| anyhow!("{e}"))?;
     let mut w = common::stdout();
     writeln!(w, "wrote {}", a.out.display())?;

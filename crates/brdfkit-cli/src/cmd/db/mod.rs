@@ -114,5 +114,7 @@ pub fn components(model: &Model, k: Option<usize>) -> Result<usize> {
 
 /// Numbers as JSON, with non-finite values as null.
 pub fn json_nums(v: &[f64]) -> serde_json::Value {
-    serde_json::Value::Array(v.iter().map(|&x| serde_json::Number::from_f64(x).map(Into::into).unwrap_or_default()).collect())
+    serde_json::Value::Array(
+        v.iter().map(|&x| serde_json::Number::from_f64(x).map(Into::into).unwrap_or_default()).collect(),
+    )
 }

@@ -85,7 +85,8 @@ pub fn run(a: Args) -> Result<()> {
     if a.steps == 1 {
         model.to_table(&steps[0].rho).write(&a.out).map_err(|e| anyhow!("{e}"))?;
     } else {
-        std::fs::create_dir_all(&a.out).map_err(|e| anyhow!("cannot create '{}': {}", a.out.display(), brdfkit::material::io_reason(&e)))?;
+        std::fs::create_dir_all(&a.out)
+            .map_err(|e| anyhow!("cannot create '{}': {}", a.out.display(), brdfkit::material::io_reason(&e)))?;
     }
     for (i, s) in steps.iter().enumerate() {
         let path = if a.steps == 1 { a.out.clone() } else { a.out.join(format!("step-{}.binary", i + 1)) };
@@ -98,8 +99,16 @@ pub fn run(a: Args) -> Result<()> {
             i + 1,
             s.score,
             s.max_albedo,
-            if s.energy_scale < 1.0 { format!(", scaled by {:.4} to conserve energy", s.energy_scale) } else { String::new() },
-            if s.clamped_negative > 0 { format!(", {} negative values clamped", s.clamped_negative) } else { String::new() },
+            if s.energy_scale < 1.0 {
+                format!(", scaled by {:.4} to conserve energy", s.energy_scale)
+            } else {
+                String::new()
+            },
+            if s.clamped_negative > 0 {
+                format!(", {} negative values clamped", s.clamped_negative)
+            } else {
+                String::new()
+            },
             path.display()
         )?;
     }
@@ -112,7 +121,8 @@ pub fn run(a: Args) -> Result<()> {
             labels.push(format!("{:+.2}", s.score));
         }
         let title = format!("{start_name}: {} {:+}", t.name, a.amount);
-        let pic = sphere_row(&bsdfs, &labels, bsdfs.len(), SphereStyle { cell: a.cell, spp: a.spp }, Some(&title)).map_err(|e| anyhow!("{e}"))?;
+        let pic = sphere_row(&bsdfs, &labels, bsdfs.len(), SphereStyle { cell: a.cell, spp: a.spp }, Some(&title))
+            .map_err(|e| anyhow!("{e}"))?;
         pic.save_png(sw).map_err(|e| anyhow!("{e}"))?;
         writeln!(w, "wrote {}", sw.display())?;
     }

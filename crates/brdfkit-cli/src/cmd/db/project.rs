@@ -28,7 +28,10 @@ pub fn run(a: Args) -> Result<()> {
     let rho = model.values_of_table(&table, &a.table).map_err(|e| anyhow!("{e}"))?;
     let x = model.map(&rho);
     let (coords, what) = if a.embedded {
-        let e = model.embedding.as_ref().ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
+        let e = model
+            .embedding
+            .as_ref()
+            .ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
         let c = model.project_mapped(&x, model.k);
         (e.encode(&c[..e.input_dim]), "embedding")
     } else {

@@ -46,7 +46,10 @@ pub fn run(a: Args) -> Result<()> {
             let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
             let c = model.project_mapped(&model.map(&rho), k);
             if a.embedded {
-                let e = model.embedding.as_ref().ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
+                let e = model
+                    .embedding
+                    .as_ref()
+                    .ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
                 let full = model.project_mapped(&model.map(&rho), model.k);
                 e.decode(&e.encode(&full[..e.input_dim]))
             } else {
@@ -54,16 +57,24 @@ pub fn run(a: Args) -> Result<()> {
             }
         }
         (None, Some(f), None) => {
-            let text = std::fs::read_to_string(f).map_err(|e| anyhow!("cannot read '{f}': {}", brdfkit::material::io_reason(&e)))?;
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| anyhow!("cannot read '{f}': {}", brdfkit::material::io_reason(&e)))?;
             let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| anyhow!("'{f}': invalid JSON: {e}"))?;
-            let arr = v.get("coordinates").unwrap_or(&v).as_array().ok_or_else(|| anyhow!("'{f}': expected an array of numbers or {{\"coordinates\": [...]}}"))?;
+            let arr = v
+                .get("coordinates")
+                .unwrap_or(&v)
+                .as_array()
+                .ok_or_else(|| anyhow!("'{f}': expected an array of numbers or {{\"coordinates\": [...]}}"))?;
             let c: Vec<f64> = arr
                 .iter()
                 .map(|x| x.as_f64().filter(|v| v.is_finite()))
                 .collect::<Option<_>>()
                 .ok_or_else(|| anyhow!("'{f}': the coordinates must be finite numbers"))?;
             if a.embedded {
-                let e = model.embedding.as_ref().ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
+                let e = model
+                    .embedding
+                    .as_ref()
+                    .ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
                 if c.len() != e.dim {
                     return Err(anyhow!("'{f}': {} coordinates, the embedding has {}", c.len(), e.dim));
                 }
@@ -79,7 +90,8 @@ pub fn run(a: Args) -> Result<()> {
             if !(a.lambda > 0.0 && a.lambda.is_finite()) {
                 return Err(anyhow!("--lambda must be a positive number, got {}", a.lambda));
             }
-            let text = std::fs::read_to_string(s).map_err(|e| anyhow!("cannot read '{s}': {}", brdfkit::material::io_reason(&e)))?;
+            let text = std::fs::read_to_string(s)
+                .map_err(|e| anyhow!("cannot read '{s}': {}", brdfkit::material::io_reason(&e)))?;
             let samples = sparse::parse_samples(&text, s).map_err(|e| anyhow!("{e}"))?;
             let fit = sparse::fit_samples(&model, &samples, k, a.lambda).map_err(|e| anyhow!("{e}"))?;
             writeln!(w, "samples used: {} (skipped {})", fit.used, fit.skipped)?;

@@ -38,7 +38,8 @@ pub fn run(a: Args) -> Result<()> {
     let text = std::fs::read_to_string(&a.labels)
         .map_err(|e| anyhow!("cannot read '{}': {}", a.labels, brdfkit::material::io_reason(&e)))?;
     let labels = Labels::parse(&text, &a.labels, &model, a.custom_traits).map_err(|e| anyhow!("{e}"))?;
-    let set = with_progress(a.quiet, |p| TraitSet::train(&model, &labels, a.components, a.c, p)).map_err(|e| anyhow!("{e}"))?;
+    let set = with_progress(a.quiet, |p| TraitSet::train(&model, &labels, a.components, a.c, p))
+        .map_err(|e| anyhow!("{e}"))?;
     let json = serde_json::to_string_pretty(&set)?;
     brdfkit_render::image::write_atomic(&a.out, json.as_bytes()).map_err(|e| anyhow!("{e}"))?;
     let mut w = common::stdout();
@@ -46,7 +47,9 @@ pub fn run(a: Args) -> Result<()> {
     for t in &set.traits {
         match t.loo_accuracy {
             Some(acc) => writeln!(w, "{}  {}  {}  {:.3}", t.name, t.yes, t.no, acc)?,
-            None => writeln!(w, "{}  {}  {}  untrained: {}", t.name, t.yes, t.no, t.untrained.as_deref().unwrap_or(""))?,
+            None => {
+                writeln!(w, "{}  {}  {}  untrained: {}", t.name, t.yes, t.no, t.untrained.as_deref().unwrap_or(""))?
+            }
         }
     }
     writeln!(w, "wrote {}", a.out.display())?;
