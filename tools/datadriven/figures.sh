@@ -13,7 +13,8 @@ mkdir -p "$W" docs/images
 t() { /usr/bin/time -f "  [wall %e s, user %U s, sys %S s, max RSS %M KB]" "$@"; }
 
 echo "== db build (100 materials, nielsen, 45 components, embedding D = 10)"
-t $B db build $M --out "$W/full.safetensors" --embed 10 --quiet
+# Models already in WORK_DIR are reused (delete them to time the builds again).
+[ -f "$W/full.safetensors" ] || t $B db build $M --out "$W/full.safetensors" --embed 10 --quiet
 $B db info "$W/full.safetensors" | head -60
 
 echo "== project / reconstruct one table"
@@ -25,7 +26,7 @@ t $B db project "$W/gold-paint.binary" --model "$W/full.safetensors" > /dev/null
 t $B db reconstruct "$W/gold-paint.binary" --model "$W/full.safetensors" --out "$W/gold-rec.binary" > /dev/null
 
 echo "== held-out error (built without three materials)"
-t $B db build $M --out "$W/held.safetensors" --exclude gold-paint,blue-acrylic,white-fabric --quiet > /dev/null
+[ -f "$W/held.safetensors" ] || t $B db build $M --out "$W/held.safetensors" --exclude gold-paint,blue-acrylic,white-fabric --quiet > /dev/null
 $B db error --model "$W/held.safetensors" "$W/gold-paint.binary" "$W/blue-acrylic.binary" "$W/white-fabric.binary" \
   --plot docs/images/db-error.png | awk 'NR==1 || $2 ~ /^(0|1|2|3|5|10|15|20|30|45)$/'
 

@@ -147,8 +147,8 @@ fn traits_classify_navigate_and_map() {
     assert!(out.contains("glossiness"), "{out}");
     let t = table(&d.names[1]);
     let cl = ok(&brdfkit(&["db", "classify", s(&t), "--model", s(&d.model), "--traits", s(&traits)]));
-    // Of the 8 materials' labels, specularness has enough of both (glossiness has one 'no').
-    assert!(out.contains("glossiness  3  1  untrained"), "{out}");
+    // Of the 8 materials' labels, redness has no 'no': it cannot be trained.
+    assert!(out.contains("redness  2  0  untrained"), "{out}");
     let line = cl.lines().find(|l| l.starts_with("specularness ")).expect("a specularness line");
     let f: Vec<&str> = line.split_whitespace().collect();
     assert_eq!(f.len(), 3);

@@ -122,9 +122,9 @@ impl Embedding {
                     *v = (-*v / (2.0 * s2)).exp();
                 }
                 let wsum: f64 = ds.iter().sum();
-                let cov = Mat::from_fn(p, p, |a, b| {
-                    rows.iter().zip(&ds).map(|(r, w)| w * (r[a] - c[a]) * (r[b] - c[b])).sum::<f64>() / wsum
-                });
+                // The weighted scatter as one product: D^T D with D's rows sqrt(w_i / W) (y_i - y_k).
+                let dm = Mat::from_fn(n, p, |i, a| (ds[i] / wsum).sqrt() * (rows[i][a] - c[a]));
+                let cov = linalg::mul(dm.transpose(), dm.as_ref());
                 let (vals, vecs) = linalg::sym_eigen_desc(&cov).expect("finite covariance");
                 let var: Vec<f64> = vals[..d].iter().map(|&v| v.max(floor)).collect();
                 let rest = if p > d { vals[d..].iter().map(|v| v.max(0.0)).sum::<f64>() / (p - d) as f64 } else { 0.0 };

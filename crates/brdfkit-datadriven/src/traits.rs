@@ -1,6 +1,10 @@
 //! Traits: one linear SVM a perceptual trait on the materials' coordinates (Matusik et al. 2003,
 //! section 6), classification, and navigation along a trait's direction.
 //!
+//! A trait is trained when it has at least one `yes` and one `no`; its leave-one-out accuracy
+//! predicts each labelled material from an SVM trained on the others (when the others hold one
+//! class only, the prediction is that class).
+//!
 //! Features: the first `components` coordinates, each divided by the database's standard
 //! deviation along it (s_i / sqrt(N - 1)). A trait's SVM (linfa-svm, linear kernel, C-SVC with
 //! the classes weighted inversely to their counts) separates the materials labelled `yes` from
@@ -226,7 +230,7 @@ impl TraitSet {
                     }
                     let yes = y.iter().filter(|&&b| b).count();
                     let no = y.len() - yes;
-                    let r = if yes < 2 || no < 2 {
+                    let r = if yes < 1 || no < 1 {
                         Trait {
                             name: name.clone(),
                             yes,
@@ -234,7 +238,7 @@ impl TraitSet {
                             weights: vec![],
                             bias: 0.0,
                             loo_accuracy: None,
-                            untrained: Some(format!("needs at least 2 'yes' and 2 'no' (has {yes} and {no})")),
+                            untrained: Some(format!("needs at least one 'yes' and one 'no' (has {yes} and {no})")),
                         }
                     } else {
                         match fit_svm(&x, &y, c) {
@@ -244,9 +248,15 @@ impl TraitSet {
                                     let xt: Vec<Vec<f64>> =
                                         (0..x.len()).filter(|&i| i != h).map(|i| x[i].clone()).collect();
                                     let yt: Vec<bool> = (0..y.len()).filter(|&i| i != h).map(|i| y[i]).collect();
-                                    let ok = match fit_svm(&xt, &yt, c) {
-                                        Ok((wt, bt)) => (decision(&wt, bt, &x[h]) >= 0.0) == y[h],
-                                        Err(_) => false,
+                                    // Without the held-out material one class may be empty:
+                                    // then the prediction is the class that is left.
+                                    let ok = if yt.iter().all(|&v| v) || yt.iter().all(|&v| !v) {
+                                        yt[0] == y[h]
+                                    } else {
+                                        match fit_svm(&xt, &yt, c) {
+                                            Ok((wt, bt)) => (decision(&wt, bt, &x[h]) >= 0.0) == y[h],
+                                            Err(_) => false,
+                                        }
                                     };
                                     right += ok as usize;
                                 }
