@@ -5,15 +5,21 @@
 //!    of the database around y_k (weights exp(-|y_i - y_k|^2 / (2 s_k^2)), s_k the distance to the
 //!    `neighbours`-th nearest material), kept as a probabilistic PCA (Tipping & Bishop 1999): the d
 //!    leading directions W_k with their variances and one residual variance for the rest.
-//! 2. Posteriors p_k(y) of the charts (equal priors), local coordinates u_k(y) = W_k^T (y - y_k).
+//! 2. Posteriors p_k(y) of the charts (equal priors; the log-densities tempered by d / P, without
+//!    which every material's posterior is one-hot on its own chart in P = 45 dimensions and the
+//!    charts' maps are left unconstrained), local coordinates u_k(y) = W_k^T (y - y_k).
 //! 3. Connection: affine maps G_k (D x (d+1)) into one global space, minimising the disagreement
 //!    sum_i sum_{j,k} p_j(y_i) p_k(y_i) |G_j [u_j; 1] - G_k [u_k; 1]|^2 subject to the
 //!    normalisation G Dblk G^T = I (Dblk the block-diagonal sum_i p_k(y_i) [u;1][u;1]^T), a
 //!    generalised eigenproblem; the translation (eigenvalue 1 of the equivalent maximisation) is
 //!    dropped. Here d = D.
-//! 4. Forward map z(y) = sum_k p_k(y) G_k [u_k(y); 1]; reverse map (the decoder)
-//!    y(z) = sum_k q_k(z) (y_k + W_k A_k^+ (z - g_k)), with G_k = [A_k g_k] and q_k the posteriors
-//!    of the charts' images in the embedding, N(g_k, A_k Lambda_k A_k^T).
+//! 4. Forward map (the encoder) z(y) = sum_k p_k(y) G_k [u_k(y); 1].
+//! 5. The decoder, our alternative to Brand's reverse map (the charts' inverse affine maps mixed
+//!    by the posteriors of their images, which on the 100 merl-fits materials decoded held-out
+//!    materials further from themselves than the mean is): a mixture of local linear
+//!    regressions, y(z) = sum_k q_k(z) (y_k + B_k (z - z_k)), z_k the embedded material k, B_k the
+//!    ridge regression of y_i - y_k on z_i - z_k weighted by a Gaussian kernel around z_k (width:
+//!    the distance to the `neighbours`-th nearest embedded material), q_k those kernels normalised.
 //!
 //! Brand's prior coupling neighbouring covariances is not used; a small ridge keeps every solve
 //! well posed.
@@ -62,12 +68,9 @@ struct Chart {
     log_norm: f64,
     /// G_k: D x (d+1).
     g: Mat<f64>,
-    /// The decoder: A_k^+ (d x D), image mean g_k, and the image covariance's inverse and log
-    /// determinant.
-    a_pinv: Mat<f64>,
-    img_mean: Vec<f64>,
-    img_prec: Mat<f64>,
-    img_logdet: f64,
+    /// The decoder's local linear map B_k (P x D) and squared kernel width h_k^2 in the embedding.
+    dec: Mat<f64>,
+    h2: f64,
 }
 
 /// A learned embedding with its encoder and decoder.
@@ -138,10 +141,8 @@ impl Embedding {
                     residual,
                     log_norm,
                     g: Mat::zeros(d, d + 1),
-                    a_pinv: Mat::zeros(d, d),
-                    img_mean: vec![0.0; d],
-                    img_prec: Mat::zeros(d, d),
-                    img_logdet: 0.0,
+                    dec: Mat::zeros(p, d),
+                    h2: 1.0,
                 }
             })
             .collect();
@@ -223,7 +224,6 @@ impl Embedding {
             ch.g = Mat::from_fn(d, b, |r, c| gmat[(r, k * b + c)]);
         }
         let mut e = Embedding { dim: d, input_dim: p, neighbours: nb, charts, points: Mat::zeros(n, d) };
-        e.prepare_decoder();
         let pts: Vec<Vec<f64>> = (0..n)
             .map(|i| {
                 let mut z = vec![0.0; d];
@@ -241,40 +241,47 @@ impl Embedding {
             })
             .collect();
         e.points = Mat::from_fn(n, d, |i, c| pts[i][c]);
+        e.prepare_decoder();
         Ok(e)
     }
 
-    /// The decoder's per-chart quantities from the charts and their maps.
+    /// The decoder: for chart k, centred at material k (y_k, embedded at z_k), the ridge
+    /// regression B_k of y_i - y_k on z_i - z_k over the materials, weighted by a Gaussian kernel
+    /// in the embedding whose width h_k is the distance from z_k to its `neighbours`-th nearest
+    /// embedded material.
     fn prepare_decoder(&mut self) {
-        let d = self.dim;
-        for ch in &mut self.charts {
-            let a = Mat::from_fn(d, d, |r, c| ch.g[(r, c)]);
-            let ata = linalg::mul(a.transpose(), a.as_ref());
-            let scale = (0..d).map(|i| ata[(i, i)]).sum::<f64>() / d as f64;
-            let mut reg = ata.clone();
-            for i in 0..d {
-                reg[(i, i)] += 1e-9 * scale.max(1e-300);
-            }
-            ch.a_pinv = linalg::solve_spd(&reg, &a.transpose().to_owned()).unwrap_or_else(|| Mat::zeros(d, d));
-            ch.img_mean = (0..d).map(|r| ch.g[(r, d)]).collect();
-            // Image covariance A Lambda A^T (+ a ridge), its inverse and log-determinant.
-            let al = Mat::from_fn(d, d, |r, c| a[(r, c)] * ch.var[c]);
-            let mut cov = linalg::mul(al.as_ref(), a.transpose());
-            let tr = (0..d).map(|i| cov[(i, i)]).sum::<f64>() / d as f64;
-            for i in 0..d {
-                cov[(i, i)] += 1e-6 * tr.max(1e-300);
-            }
-            match linalg::cholesky_lower(&cov) {
-                Some(l) => {
-                    ch.img_logdet = 2.0 * (0..d).map(|i| l[(i, i)].ln()).sum::<f64>();
-                    let eye = Mat::<f64>::identity(d, d);
-                    ch.img_prec = linalg::solve_spd(&cov, &eye).unwrap_or_else(|| Mat::zeros(d, d));
+        let (d, p) = (self.dim, self.input_dim);
+        let n = self.points.nrows();
+        if n != self.charts.len() || n == 0 {
+            return;
+        }
+        let z: Vec<Vec<f64>> = (0..n).map(|i| (0..d).map(|c| self.points[(i, c)]).collect()).collect();
+        let ys: Vec<Vec<f64>> = self.charts.iter().map(|c| c.centre.clone()).collect();
+        let nb = self.neighbours.clamp(1, n - 1);
+        let decs: Vec<(Mat<f64>, f64)> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                let dist: Vec<f64> = z.iter().map(|zi| sq_dist(zi, &z[k])).collect();
+                let mut sorted = dist.clone();
+                sorted.sort_by(f64::total_cmp);
+                let h2 = sorted[nb].max(1e-300);
+                let w: Vec<f64> = dist.iter().map(|&d2| (-d2 / (2.0 * h2)).exp()).collect();
+                let zm = Mat::from_fn(n, d, |i, c| w[i].sqrt() * (z[i][c] - z[k][c]));
+                let ym = Mat::from_fn(n, p, |i, c| w[i].sqrt() * (ys[i][c] - ys[k][c]));
+                let mut ztz = linalg::mul(zm.transpose(), zm.as_ref());
+                let tr = (0..d).map(|i| ztz[(i, i)]).sum::<f64>() / d as f64;
+                for i in 0..d {
+                    ztz[(i, i)] += 1e-3 * tr.max(1e-300);
                 }
-                None => {
-                    ch.img_logdet = f64::INFINITY;
-                    ch.img_prec = Mat::zeros(d, d);
-                }
-            }
+                let zty = linalg::mul(zm.transpose(), ym.as_ref());
+                // B^T = (Z^T W Z + rho)^-1 Z^T W Y.
+                let bt = linalg::solve_spd(&ztz, &zty).unwrap_or_else(|| Mat::zeros(d, p));
+                (bt.transpose().to_owned(), h2)
+            })
+            .collect();
+        for (ch, (b, h2)) in self.charts.iter_mut().zip(decs) {
+            ch.dec = b;
+            ch.h2 = h2;
         }
     }
 
@@ -294,35 +301,30 @@ impl Embedding {
         z
     }
 
-    /// The linear coordinates (length `input_dim`) of a point z of the embedding.
+    /// The linear coordinates (length `input_dim`) of a point z of the embedding:
+    /// y(z) = sum_k q_k(z) (y_k + B_k (z - z_k)), q_k the normalised kernels of the charts.
     pub fn decode(&self, z: &[f64]) -> Vec<f64> {
         let d = self.dim;
-        let logs: Vec<f64> = self
-            .charts
-            .iter()
-            .map(|ch| {
-                let dz: Vec<f64> = (0..d).map(|i| z[i] - ch.img_mean[i]).collect();
-                let mut q = 0.0;
-                for a in 0..d {
-                    for b in 0..d {
-                        q += dz[a] * ch.img_prec[(a, b)] * dz[b];
-                    }
-                }
-                -0.5 * (q + ch.img_logdet)
+        let n = self.points.nrows();
+        let zk = |k: usize| (0..d).map(move |c| self.points[(k, c)]);
+        let logs: Vec<f64> = (0..n)
+            .map(|k| {
+                let d2: f64 = zk(k).zip(z).map(|(a, b)| (a - b) * (a - b)).sum();
+                -d2 / (2.0 * self.charts[k].h2) - 0.5 * d as f64 * self.charts[k].h2.ln()
             })
             .collect();
         let w = log_softmax_weights(&logs);
         let mut y = vec![0.0; self.input_dim];
-        for (ch, wk) in self.charts.iter().zip(w) {
+        for (k, wk) in w.into_iter().enumerate() {
             if wk < 1e-300 {
                 continue;
             }
-            let dz: Vec<f64> = (0..d).map(|i| z[i] - ch.img_mean[i]).collect();
-            let u: Vec<f64> = (0..d).map(|r| (0..d).map(|c| ch.a_pinv[(r, c)] * dz[c]).sum()).collect();
+            let ch = &self.charts[k];
+            let dz: Vec<f64> = zk(k).zip(z).map(|(a, b)| b - a).collect();
             for (a, yv) in y.iter_mut().enumerate() {
                 let mut v = ch.centre[a];
-                for (j, uj) in u.iter().enumerate() {
-                    v += ch.w[(a, j)] * uj;
+                for (j, dj) in dz.iter().enumerate() {
+                    v += ch.dec[(a, j)] * dj;
                 }
                 *yv += wk * v;
             }
@@ -406,21 +408,18 @@ impl Embedding {
                     var,
                     residual,
                     g: Mat::from_fn(d, d + 1, |r, c| maps[(k * d + r) * (d + 1) + c]),
-                    a_pinv: Mat::zeros(d, d),
-                    img_mean: vec![0.0; d],
-                    img_prec: Mat::zeros(d, d),
-                    img_logdet: 0.0,
+                    dec: Mat::zeros(p, d),
+                    h2: 1.0,
                 }
             })
             .collect();
-        let mut e = Embedding { dim: d, input_dim: p, neighbours: meta.neighbours, charts, points: Mat::zeros(0, d) };
-        e.prepare_decoder();
-        Ok(e)
+        Ok(Embedding { dim: d, input_dim: p, neighbours: meta.neighbours, charts, points: Mat::zeros(0, d) })
     }
 
     /// Set the embedded training points (after loading).
     pub fn set_points(&mut self, n: usize, v: &[f64]) {
         self.points = Mat::from_fn(n, self.dim, |i, c| v[i * self.dim + c]);
+        self.prepare_decoder();
     }
 }
 
@@ -445,7 +444,9 @@ fn posteriors(charts: &[Chart], y: &[f64]) -> Vec<f64> {
             let r2 = sq_dist(y, &ch.centre);
             let u2: f64 = u.iter().map(|v| v * v).sum();
             let q: f64 = u.iter().zip(&ch.var).map(|(v, l)| v * v / l).sum::<f64>() + (r2 - u2).max(0.0) / ch.residual;
-            ch.log_norm - 0.5 * q
+            // Tempered by P / d: in P dimensions the full PPCA densities make every material's
+            // posterior one-hot on its own chart, leaving the charts' maps unconstrained.
+            (ch.log_norm - 0.5 * q) * (u.len() as f64 / y.len() as f64)
         })
         .collect();
     log_softmax_weights(&logs)
@@ -603,15 +604,37 @@ pub fn random_validity(
             (0..count).map(|_| e.decode(&(0..*d).map(|c| mean[c] + g.next() * sdz[c]).collect::<Vec<_>>())).collect()
         };
         let (mut valid, mut nonneg, mut energy) = (0, 0, 0);
-        for c in &points {
-            let rho = model.unmap(&model.reconstruct_mapped(c));
-            let v = validity(&quad, &rho);
-            valid += v.valid as usize;
-            nonneg += v.non_negative as usize;
-            energy += (v.max_albedo <= 1.0 + crate::metrics::ALBEDO_TOLERANCE) as usize;
-            (progress.inc)(1);
+        for batch in points.chunks(BATCH) {
+            for rho in decode_batch(model, batch) {
+                let v = validity(&quad, &rho);
+                valid += v.valid as usize;
+                nonneg += v.non_negative as usize;
+                energy += (v.max_albedo <= 1.0 + crate::metrics::ALBEDO_TOLERANCE) as usize;
+                (progress.inc)(1);
+            }
         }
         rows.push(ValidityRow { space: space.clone(), dim: *d, count, valid, non_negative: nonneg, energy_ok: energy });
     }
     Ok(rows)
+}
+
+/// Points decoded together by [`decode_batch`].
+const BATCH: usize = 8;
+
+/// The BRDF values (unclamped) of several coordinate vectors at once: one matrix product of the
+/// basis (f32, faer) instead of one pass over it a point.
+fn decode_batch(model: &crate::Model, points: &[Vec<f64>]) -> Vec<Vec<f32>> {
+    let (m, k) = (model.columns(), model.k);
+    let b = points.len();
+    let basis = faer::MatRef::from_row_major_slice(model.basis(), m, k);
+    let c = Mat::<f32>::from_fn(k, b, |j, p| points[p].get(j).copied().unwrap_or(0.0) as f32);
+    let mut out = Mat::<f32>::zeros(m, b);
+    faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, basis, c.as_ref(), 1.0f32, faer::Par::rayon(0));
+    (0..b)
+        .map(|p| {
+            let col = out.col_as_slice(p);
+            let x: Vec<f32> = col.iter().zip(&model.mean).map(|(v, mu)| v + mu).collect();
+            model.unmap(&x)
+        })
+        .collect()
 }
