@@ -42,11 +42,11 @@ t $B db compare --model "$W/full.safetensors" --dims 5,10,15 --random 100 --quie
 echo "== navigation"
 T="$W/traits-5.json"
 $B db navigate --material gold-paint --model "$W/full.safetensors" --traits $T --trait redness --amount 3 --steps 4 \
-  --out "$W/nav-red" --sweep docs/images/db-navigate-redness.png
+  --cell 128 --spp 16 --out "$W/nav-red" --sweep docs/images/db-navigate-redness.png
 $B db navigate --material blue-acrylic --model "$W/full.safetensors" --traits $T --trait glossiness --amount 3 --steps 4 \
-  --out "$W/nav-gloss" --sweep docs/images/db-navigate-glossiness.png
+  --cell 128 --spp 16 --out "$W/nav-gloss" --sweep docs/images/db-navigate-glossiness.png
 $B db navigate --material gold-metallic-paint --model "$W/full.safetensors" --traits $T --trait diffuseness --amount 3 --steps 4 \
-  --out "$W/nav-diffuse" --sweep docs/images/db-navigate-diffuseness.png
+  --cell 128 --spp 16 --out "$W/nav-diffuse" --sweep docs/images/db-navigate-diffuseness.png
 
 echo "== map"
 t $B db map --model "$W/full.safetensors" --out docs/images/db-map.png

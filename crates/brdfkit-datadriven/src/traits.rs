@@ -13,8 +13,8 @@
 //!
 //! Navigation: a step moves the coordinates along the gradient of f, by amount / steps in units
 //! of f (so `--amount 2` crosses the margin from -1 to +1), then keeps the result a valid BRDF:
-//! projected onto the data's manifold (through the embedding's encoder and decoder when the model
-//! has one), decoded, negative values clamped to 0, and scaled down where the albedo exceeds 1
+//! optionally projected onto the data's manifold (through the embedding's encoder and decoder),
+//! decoded, negative values clamped to 0, and scaled down where the albedo exceeds 1
 //! at some viewing angle; the valid table's coordinates start the next step.
 
 use crate::metrics::AlbedoQuadrature;

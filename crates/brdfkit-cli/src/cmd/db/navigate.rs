@@ -38,9 +38,11 @@ pub struct Args {
     /// Samples per pixel of the sweep
     #[arg(long, default_value_t = 32)]
     spp: usize,
-    /// Do not project the steps through the model's embedding
+    /// Project every step through the model's embedding (its encoder and decoder) onto the
+    /// data's manifold; off by default, since the charting decoder of the 100 merl-fits
+    /// materials is less accurate than the linear space (see `db compare`)
     #[arg(long)]
-    linear: bool,
+    manifold: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -79,7 +81,7 @@ pub fn run(a: Args) -> Result<()> {
     let mut full = start.clone();
     full.resize(model.rank(), 0.0);
     let s0 = set.score(t, &full);
-    let steps = navigate(&model, &set, t, &start, a.amount, a.steps, !a.linear).map_err(|e| anyhow!("{e}"))?;
+    let steps = navigate(&model, &set, t, &start, a.amount, a.steps, a.manifold).map_err(|e| anyhow!("{e}"))?;
     let mut w = common::stdout();
     writeln!(w, "start {start_name}: {} score {s0:.4}", t.name)?;
     if a.steps == 1 {
