@@ -14,7 +14,8 @@ pub struct Args {
     /// MERL tables (.binary)
     #[arg(required = true)]
     tables: Vec<String>,
-    /// Also draw the ngan error against the number of components (.png or .svg)
+    /// Also draw the ngan error against the number of components, relative to the mean table's
+    /// (0 components), one curve a table (.png or .svg)
     #[arg(long)]
     plot: Option<PathBuf>,
     /// JSON instead of the table
@@ -75,7 +76,11 @@ pub fn run(a: Args) -> Result<()> {
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_default(),
                 color: PALETTE[i % PALETTE.len()],
-                points: e.iter().enumerate().map(|(k, e)| (k as f64, e.ngan)).collect(),
+                points: e
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| (k as f64, if e[0].ngan > 0.0 { x.ngan / e[0].ngan } else { 0.0 }))
+                    .collect(),
                 dashed: false,
             })
             .collect();
@@ -84,7 +89,7 @@ pub fn run(a: Args) -> Result<()> {
         let plot = XyPlot {
             title: "reconstruction error against components",
             x_label: "components",
-            y_label: "ngan error (cosine-weighted RMS, 1/sr)",
+            y_label: "ngan error / ngan error of the mean table",
             x_range: (0.0, model.k as f64),
             y_range: None,
             x_ticks: &ticks,
