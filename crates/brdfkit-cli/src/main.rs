@@ -49,6 +49,8 @@ enum Command {
     Fit(cmd::fit::Args),
     /// Write a material for Mitsuba 3 or pbrt-v4
     Export(cmd::export::Args),
+    /// The data-driven model: build, info, project, reconstruct, error, traits, navigate, map
+    Db(cmd::db::Args),
 }
 
 fn main() {
@@ -83,6 +85,7 @@ fn main() {
         Command::Synth(a) => cmd::synth::run(a),
         Command::Fit(a) => cmd::fit::run(a),
         Command::Export(a) => cmd::export::run(a),
+        Command::Db(a) => cmd::db::run(a),
     };
     common::finish(result);
 }
