@@ -1,22 +1,42 @@
 #!/usr/bin/env bash
-# brdfkit bench against Mitsuba 3 on the same BSDF and machine, alternating the two programs so
-# that both see the same machine state, and printing each round's ratio of medians.
-#   tools/bench_vs_mitsuba.sh [ROUNDS]     (needs `pip install mitsuba` and Debian's libllvm19)
-# The BSDF: GGX alpha 0.3 rough conductor with gold's eta/k, 10^7 pairs uniform on the upper
-# hemisphere, all cores (tools/mitsuba/bench.py is the Mitsuba side).
+# brdfkit against Mitsuba 3 on the same BSDFs, operations and machine: for every material of
+# tools/mitsuba/bench_materials.json and every operation it lists (f, pdf, sample), `brdfkit bench`
+# and Mitsuba 3 (llvm_ad_rgb, tools/mitsuba/bench.py) are run alternately ROUNDS times, each with
+# the median of REPS repetitions on N pairs in memory, and the median of the rounds' ratios is
+# printed as one table (markdown), all in one run.
+#   tools/bench_vs_mitsuba.sh [ROUNDS] [N] [MATERIAL...]
+# Needs `pip install mitsuba numpy` and Debian's libllvm19. BRDFKIT_SIMD applies to brdfkit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-rounds="${1:-5}"
+rounds="${1:-3}"
+n="${2:-4000000}"
+shift $(( $# > 2 ? 2 : $# ))
 cargo build --release -q -p brdfkit-cli
 B="${CARGO_TARGET_DIR:-target}/release/brdfkit"
-M='{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","eta":[0.143,0.374,1.442],"k":[3.983,2.385,1.603]}}'
-ratios=()
-for r in $(seq "$rounds"); do
-    mit=$(python3 tools/mitsuba/bench.py --reps 7 | sed -n 's/^mitsuba_evals_per_second_median: \([0-9.e+]*\).*/\1/p')
-    out=$("$B" bench "$M" --reps 7)
-    ours=$(echo "$out" | sed -n 's/^evals_per_second: //p')
-    ratio=$(python3 -c "print(f'{$ours/$mit:.2f}')")
-    ratios+=("$ratio")
-    echo "round $r: mitsuba $mit  brdfkit $ours  ratio $ratio"
+J=tools/mitsuba/bench_materials.json
+if [ "$#" -gt 0 ]; then names="$*"; else names=$(python3 -c "import json; print(' '.join(m['name'] for m in json.load(open('$J'))['materials']))"); fi
+simd=$("$B" bench '{"type":"lambertian","reflectance":0.5}' --n 64 --reps 1 | sed -n 's/^simd: //p')
+echo "brdfkit SIMD level: $simd; $n pairs; $rounds rounds of 5 repetitions each; $(nproc) cores"
+echo
+echo "| material | op | Mitsuba 3 (evals/s) | brdfkit (evals/s) | ratio (median of rounds) |"
+echo "| --- | --- | --- | --- | --- |"
+for name in $names; do
+    M=$(python3 -c "import json,sys; t={m['name']:m for m in json.load(open('$J'))['materials']}; print(json.dumps(t['$name']['brdfkit']))")
+    ops=$(python3 -c "import json; t={m['name']:m for m in json.load(open('$J'))['materials']}; print(' '.join(t['$name']['ops']))")
+    for op in $ops; do
+        case $op in f) what=eval ;; pdf) what=pdf ;; sample) what=sample ;; esac
+        mits=(); ours=(); ratios=()
+        for r in $(seq "$rounds"); do
+            m=$(python3 tools/mitsuba/bench.py --material "$name" --what "$what" --n "$n" --reps 5 | sed -n 's/^mitsuba_evals_per_second_median: \([0-9.e+]*\).*/\1/p')
+            o=$("$B" bench "$M" --op "$op" --n "$n" --reps 5 | sed -n 's/^evals_per_second: //p')
+            mits+=("$m"); ours+=("$o")
+            ratios+=("$(python3 -c "print($o/$m)")")
+        done
+        python3 - "$name" "$op" "${mits[*]}" "${ours[*]}" "${ratios[*]}" <<'PY'
+import statistics, sys
+name, op, m, o, r = sys.argv[1:]
+med = lambda s: statistics.median(float(x) for x in s.split())
+print(f"| {name} | {op} | {med(m):.3g} | {med(o):.3g} | {med(r):.2f} |")
+PY
+    done
 done
-python3 -c "import statistics; r=[float(x) for x in '${ratios[*]}'.split()]; print(f'median ratio brdfkit/mitsuba: {statistics.median(r):.2f} over {len(r)} rounds')"

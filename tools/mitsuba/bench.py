@@ -3,9 +3,10 @@
 
 What it measures
 ----------------
-A ``roughconductor`` (GGX, alpha 0.3, gold eta = [0.143, 0.374, 1.442],
-k = [3.983, 2.385, 1.603], specular_reflectance 1, sample_visible true) is
-evaluated on N direction pairs (default 10^7), both directions uniform on the
+A BSDF (by default a ``roughconductor``, GGX, alpha 0.3, gold eta =
+[0.143, 0.374, 1.442], k = [3.983, 2.385, 1.603], specular_reflectance 1,
+sample_visible true; ``--material NAME`` takes the Mitsuba dict of NAME from
+tools/mitsuba/bench_materials.json) is evaluated on N direction pairs (default 10^7), both directions uniform on the
 upper hemisphere (numpy, fixed seed).  The directions are converted to Mitsuba
 arrays outside the timed region.  One untimed warm-up run compiles the JIT
 kernel; each timed repetition then traces the same computation again (hitting
@@ -18,6 +19,7 @@ Prints ``mitsuba_evals_per_second: X (best of R repetitions)``, the median as
 thread count.
 
 --what eval      bsdf.eval(ctx, si, wo)                       (default)
+--what pdf       bsdf.pdf(ctx, si, wo)
 --what eval_pdf  bsdf.eval_pdf(ctx, si, wo)   (value and pdf)
 --what sample    bsdf.sample(ctx, si, u1, u2) (direction, pdf and weight;
                  the random numbers come from numpy as well)
@@ -68,7 +70,9 @@ def main():
     ap.add_argument("--n", type=int, default=10_000_000, help="direction pairs")
     ap.add_argument("--reps", type=int, default=7, help="timed repetitions")
     ap.add_argument("--variant", default="llvm_ad_rgb")
-    ap.add_argument("--what", choices=["eval", "eval_pdf", "sample"], default="eval")
+    ap.add_argument("--what", choices=["eval", "pdf", "eval_pdf", "sample"], default="eval")
+    ap.add_argument("--material", default=None,
+                    help="a name of tools/mitsuba/bench_materials.json (default: the GGX gold conductor)")
     ap.add_argument("--threads", type=int, default=0,
                     help="drjit worker threads (0 = drjit default, one per core)")
     args = ap.parse_args()
@@ -78,12 +82,22 @@ def main():
     if args.threads > 0:
         dr.set_thread_count(args.threads)
 
-    bsdf = mi.load_dict({
-        "type": "roughconductor", "distribution": "ggx", "alpha": 0.3,
-        "eta": {"type": "rgb", "value": GOLD_ETA},
-        "k": {"type": "rgb", "value": GOLD_K},
-        "specular_reflectance": 1.0, "sample_visible": True,
-    })
+    if args.material is None:
+        spec = {
+            "type": "roughconductor", "distribution": "ggx", "alpha": 0.3,
+            "eta": {"type": "rgb", "value": GOLD_ETA},
+            "k": {"type": "rgb", "value": GOLD_K},
+            "specular_reflectance": 1.0, "sample_visible": True,
+        }
+    else:
+        import json
+        here = os.path.dirname(os.path.abspath(__file__))
+        with open(os.path.join(here, "bench_materials.json")) as f:
+            table = {m["name"]: m for m in json.load(f)["materials"]}
+        if args.material not in table:
+            raise SystemExit(f"error: unknown material {args.material!r} (known: {', '.join(table)})")
+        spec = table[args.material]["mitsuba"]
+    bsdf = mi.load_dict(spec)
     ctx = mi.BSDFContext()
 
     # ---- inputs (untimed) ----
@@ -104,6 +118,8 @@ def main():
     def run_once():
         if args.what == "eval":
             out = (bsdf.eval(ctx, si, wo),)
+        elif args.what == "pdf":
+            out = (bsdf.pdf(ctx, si, wo),)
         elif args.what == "eval_pdf":
             out = bsdf.eval_pdf(ctx, si, wo)
         else:
@@ -117,7 +133,10 @@ def main():
     t0 = time.perf_counter()
     out = run_once()
     warm_s = time.perf_counter() - t0
-    checksum = float(dr.mean(out[0][0] if args.what != "sample" else out[2][0])[0])
+    # A sanity value: the mean of the first channel of f (eval), of the pdf, or of the weight.
+    first = {"eval": lambda: out[0][0], "pdf": lambda: out[0], "eval_pdf": lambda: out[0][0],
+             "sample": lambda: out[2][0]}[args.what]()
+    checksum = float(np.mean(np.array(first)))
     del out
 
     times = []

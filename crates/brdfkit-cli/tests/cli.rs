@@ -225,5 +225,6 @@ fn bench_prints_throughput() {
     let out = stdout(&o);
     let rate: f64 = out.lines().find_map(|l| l.strip_prefix("evals_per_second: ")).unwrap().parse().unwrap();
     assert!(rate > 1e5, "{out}");
-    assert!(out.contains("vectorised GGX kernel"), "{out}");
+    assert!(out.lines().any(|l| l.starts_with("simd: ")), "{out}");
+    assert!(out.lines().any(|l| l.starts_with("path: ")), "{out}");
 }

@@ -17,7 +17,14 @@ pub fn f_batch(bsdf: &Bsdf, wo: [&[f32]; 3], wi: [&[f32]; 3], mode: TransportMod
 }
 
 /// `f_batch` at a chosen level (the scalar level where the CPU lacks it).
-pub fn f_batch_at(bsdf: &Bsdf, level: Level, wo: [&[f32]; 3], wi: [&[f32]; 3], mode: TransportMode, out: [&mut [f32]; 3]) {
+pub fn f_batch_at(
+    bsdf: &Bsdf,
+    level: Level,
+    wo: [&[f32]; 3],
+    wi: [&[f32]; 3],
+    mode: TransportMode,
+    out: [&mut [f32]; 3],
+) {
     let n = wo[0].len();
     assert!(
         wo.iter().chain(wi.iter()).all(|s| s.len() == n) && out.iter().all(|s| s.len() == n),
@@ -82,7 +89,11 @@ pub fn sample_batch_at(
 pub fn path_name(bsdf: &Bsdf) -> String {
     let level = Level::active();
     let kind = if bsdf.components().len() == 1 { "one model" } else { "mix" };
-    format!("{level} ({} lanes, {kind}: {})", level.lanes(), bsdf.components().iter().map(|c| c.bxdf.model_name()).collect::<Vec<_>>().join(" + "))
+    format!(
+        "{level} ({} lanes, {kind}: {})",
+        level.lanes(),
+        bsdf.components().iter().map(|c| c.bxdf.model_name()).collect::<Vec<_>>().join(" + ")
+    )
 }
 
 // ---------------------------------------------------------------------------------------------

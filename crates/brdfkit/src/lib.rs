@@ -5,8 +5,8 @@ pub mod fresnel;
 pub mod geometry;
 pub mod lanes;
 pub mod math;
-pub mod text;
 pub mod spectrum;
+pub mod text;
 
 pub use geometry::{Frame, Vec2, Vec3};
 pub use spectrum::Rgb;

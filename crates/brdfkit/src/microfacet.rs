@@ -37,60 +37,78 @@ impl MicrofacetDistribution {
         matches!(self, Beckmann { .. } | Ggx { .. })
     }
 
-    /// The microfacet normal density D(wh) per unit solid angle; 0 below the horizon.
+    /// The microfacet normal density D per unit solid angle at the direction of `h`, which
+    /// need not be normalised (a half vector wo + wi); 0 below the horizon.
     #[inline(always)]
-    pub fn d<T: Real>(&self, wh: V3<T>) -> T {
-        let z = wh.z;
+    pub fn d<T: Real>(&self, h: V3<T>) -> T {
+        let z = h.z;
+        let len2 = h.length_squared();
         let v = match *self {
-            Blinn { exponent } => z.max(T::zero()).powf(T::c(exponent)) * T::c((exponent + 2.0) * INV_2PI),
+            Blinn { exponent } => {
+                let c = z / len2.sqrt();
+                c.max(T::zero()).powf(T::c(exponent)) * T::c((exponent + 2.0) * INV_2PI)
+            }
             AshikhminShirley { exponent_x, exponent_y } => {
-                let e = anisotropic_exponent(wh, exponent_x, exponent_y);
-                z.max(T::zero()).powf(e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
+                let c = z / len2.sqrt();
+                let e = anisotropic_exponent(h, exponent_x, exponent_y);
+                c.max(T::zero()).powf(e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
             }
             Beckmann { alpha_x, alpha_y } => {
+                // tan^2 theta (cos^2 phi/ax^2 + sin^2 phi/ay^2) and 1/cos^4 theta from h.
                 let z2 = z * z;
-                let e = ((wh.x * T::c(1.0 / alpha_x)).sqr() + (wh.y * T::c(1.0 / alpha_y)).sqr()) / z2;
-                (-e).exp() / (z2 * z2) * T::c(1.0 / (PI * alpha_x * alpha_y))
+                let e = ((h.x * T::c(1.0 / alpha_x)).sqr() + (h.y * T::c(1.0 / alpha_y)).sqr()) / z2;
+                (-e).exp() * (len2 * len2) / (z2 * z2) * T::c(1.0 / (PI * alpha_x * alpha_y))
             }
             Ggx { alpha_x, alpha_y } => {
-                let t = (wh.x * T::c(1.0 / alpha_x)).sqr() + (wh.y * T::c(1.0 / alpha_y)).sqr() + z * z;
-                (t * t).recip() * T::c(1.0 / (PI * alpha_x * alpha_y))
+                // 1 / (pi ax ay (x^2/ax^2 + y^2/ay^2 + z^2)^2) of the unit vector, from h.
+                let t = (h.x * T::c(1.0 / alpha_x)).sqr() + (h.y * T::c(1.0 / alpha_y)).sqr() + z * z;
+                (len2 * len2) / (t * t) * T::c(1.0 / (PI * alpha_x * alpha_y))
             }
         };
         v.keep(z.gt(T::zero())).finite_or_zero()
     }
 
-    /// Smith's Lambda(w) (Smith 1967; Heitz 2014, "Understanding the masking-shadowing
-    /// function"): the ratio of hidden to visible projected area. Symmetric in w.z.
-    /// Zero for Blinn and Ashikhmin-Shirley, which have no Smith form (they use the V-groove term).
+    /// |cos theta| (1 + Lambda(w)) of a unit direction, with Smith's Lambda (Smith 1967; Heitz
+    /// 2014, "Understanding the masking-shadowing function"), the ratio of hidden to visible
+    /// projected area; the masking terms derive from it: G1 = |cos| / A. For GGX it is
+    /// (|cos| + sqrt(cos^2 + ax^2 x^2 + ay^2 y^2)) / 2, free of divisions and cancellation.
+    /// |cos theta| for Blinn and Ashikhmin-Shirley, which have no Smith form (they use the
+    /// V-groove term).
     #[inline(always)]
-    pub fn lambda<T: Real>(&self, w: V3<T>) -> T {
+    pub fn cos_one_plus_lambda<T: Real>(&self, w: V3<T>) -> T {
+        let c = w.z.abs();
         match *self {
-            Blinn { .. } | AshikhminShirley { .. } => T::zero(),
+            Blinn { .. } | AshikhminShirley { .. } => c,
             Beckmann { alpha_x, alpha_y } => {
                 let s = ((w.x * T::c(alpha_x)).sqr() + (w.y * T::c(alpha_y)).sqr()).sqrt();
-                // a = 1 / (alpha tan(theta))
-                let a = w.z.abs() / s;
-                // (erf(a) - 1)/2 + exp(-a^2)/(2 a sqrt(pi)), written with erfc for large a.
-                let l = ((-a * a).exp() / (a * T::c(PI.sqrt())) - a.erfc()) * T::c(0.5);
-                let l = T::select(a.eq(T::zero()), T::c(f64::INFINITY), l.max(T::zero()));
-                l.keep(s.gt(T::zero()))
+                // a = 1 / (alpha tan(theta)); Lambda = (erf(a) - 1)/2 + exp(-a^2)/(2 a sqrt(pi)),
+                // written with erfc for large a, so that |cos| Lambda =
+                // (s exp(-a^2)/sqrt(pi) - |cos| erfc(a)) / 2.
+                let a = c / s;
+                let l = (s * (-a * a).exp() * T::c(1.0 / PI.sqrt()) - c * a.erfc()) * T::c(0.5);
+                c + T::select(s.gt(T::zero()), l.max(T::zero()), T::zero())
             }
             Ggx { alpha_x, alpha_y } => {
                 let t = (w.x * T::c(alpha_x)).sqr() + (w.y * T::c(alpha_y)).sqr();
-                let q = t / (w.z * w.z);
-                // (sqrt(1 + q) - 1)/2 = q / (2 (sqrt(1 + q) + 1)), without the cancellation.
-                let l = q / ((T::one() + q).sqrt() + T::one()) * T::c(0.5);
-                let l = T::select(w.z.eq(T::zero()), T::c(f64::INFINITY), l);
-                l.keep(t.gt(T::zero()))
+                (c + (c * c + t).sqrt()) * T::c(0.5)
             }
         }
     }
 
-    /// Smith's monostatic masking G1(w) = 1 / (1 + Lambda(w)), without the facet-side test.
+    /// Smith's Lambda(w); infinite at grazing directions of Beckmann and GGX.
+    #[inline(always)]
+    pub fn lambda<T: Real>(&self, w: V3<T>) -> T {
+        let c = w.z.abs();
+        let v = (self.cos_one_plus_lambda(w) - c) / c;
+        T::select(c.eq(T::zero()) & self.cos_one_plus_lambda(w).gt(T::zero()), T::c(f64::INFINITY), v.max(T::zero()))
+    }
+
+    /// Smith's monostatic masking G1(w) = 1 / (1 + Lambda(w)) = |cos| / A(w), without the
+    /// facet-side test; 0 at grazing directions.
     #[inline(always)]
     pub fn g1<T: Real>(&self, w: V3<T>) -> T {
-        (T::one() + self.lambda(w)).recip()
+        let c = w.z.abs();
+        (c / self.cos_one_plus_lambda(w)).keep(c.gt(T::zero()))
     }
 
     /// Sample a microfacet normal for outgoing direction `wo` (either hemisphere; the result is in
@@ -115,8 +133,9 @@ impl MicrofacetDistribution {
                 wh.z.max(T::zero()).powf(e) * T::c(((exponent_x + 1.0) * (exponent_y + 1.0)).sqrt() * INV_2PI)
             }
             Beckmann { .. } | Ggx { .. } => {
+                // G1(w) max(0, w.wh) D(wh) / cos(theta_w), with G1 = cos / A(w).
                 let w = upper(wo);
-                (self.g1(w) * w.dot(wh).max(T::zero()) * self.d(wh) / w.z).keep(w.z.gt(T::zero()))
+                (w.dot(wh).max(T::zero()) * self.d(wh) / self.cos_one_plus_lambda(w)).keep(w.z.gt(T::zero()))
             }
         };
         v.keep(wh.z.gt(T::zero())).finite_or_zero()
@@ -125,6 +144,11 @@ impl MicrofacetDistribution {
     /// `d` of an f64 direction.
     pub fn d_f64(&self, wh: Vec3) -> f64 {
         self.d::<f64>(wh.into())
+    }
+
+    /// `lambda` of an f64 direction.
+    pub fn lambda_f64(&self, w: Vec3) -> f64 {
+        self.lambda::<f64>(w.into())
     }
 }
 
@@ -335,7 +359,9 @@ pub fn alpha_pair(path: &str, a: Option<f64>, ax: Option<f64>, ay: Option<f64>) 
             let a = ALPHA.check(&join(path, "alpha"), a)?;
             Ok((a, a))
         }
-        (None, Some(x), Some(y)) => Ok((ALPHA_X.check(&join(path, "alpha_x"), x)?, ALPHA_Y.check(&join(path, "alpha_y"), y)?)),
+        (None, Some(x), Some(y)) => {
+            Ok((ALPHA_X.check(&join(path, "alpha_x"), x)?, ALPHA_Y.check(&join(path, "alpha_y"), y)?))
+        }
         (Some(_), _, _) => Err(err(path, "give either `alpha` or both `alpha_x` and `alpha_y`, not both forms")),
         (None, Some(_), None) => {
             Err(err(path, "missing field `alpha_y` (anisotropic roughness needs both `alpha_x` and `alpha_y`)"))

@@ -161,7 +161,8 @@ fn sample_matches_f64_at_every_level() {
                         let gwi = Vec3::new(o[0][k] as f64, o[1][k] as f64, o[2][k] as f64);
                         let ww = w.weight();
                         let same_dir = (gwi - w.wi).length() < 2e-3;
-                        let same_weight = (0..3).all(|c| (o[3 + c][k] as f64 - ww[c]).abs() <= 2e-3 * ww[c].abs() + 1e-5);
+                        let same_weight =
+                            (0..3).all(|c| (o[3 + c][k] as f64 - ww[c]).abs() <= 2e-3 * ww[c].abs() + 1e-5);
                         if !(same_dir && same_weight) {
                             mismatched += 1;
                         }

@@ -73,8 +73,7 @@ pub fn run(a: Args) -> Result<()> {
             |(c, ((uc, u1), u2))| {
                 let mut s = Sampler::new(11, c as u64);
                 for k in 0..uc.len() {
-                    (uc[k], u1[k], u2[k]) =
-                        (s.next_1d() as f32, s.next_1d() as f32, s.next_1d() as f32);
+                    (uc[k], u1[k], u2[k]) = (s.next_1d() as f32, s.next_1d() as f32, s.next_1d() as f32);
                 }
             },
         );

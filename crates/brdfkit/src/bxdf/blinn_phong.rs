@@ -97,11 +97,7 @@ impl Description for BlinnPhongDesc {
             DIFFUSE,
             SPECULAR,
             EXPONENT,
-            Param {
-                name: "normalized",
-                kind: Kind::Bool { default: false },
-                doc: "scale the lobe by (n+8)/(8 pi)",
-            },
+            Param { name: "normalized", kind: Kind::Bool { default: false }, doc: "scale the lobe by (n+8)/(8 pi)" },
             AMBIENT,
         ],
         example: r#"{"type":"blinn-phong","diffuse":[0.1,0.2,0.5],"specular":0.3,"exponent":60,"normalized":true}"#,

@@ -42,7 +42,8 @@ pub struct Lafortune {
 /// |a|^n times the lobe's solid angle 2 pi / (n + 1)).
 #[inline(always)]
 fn shape<T: Real>(lobe: &LafortuneLobe, wo: V3<T>) -> (V3<T>, T) {
-    let a = V3::new(wo.x * T::c(lobe.cx.luminance()), wo.y * T::c(lobe.cy.luminance()), wo.z * T::c(lobe.cz.luminance()));
+    let a =
+        V3::new(wo.x * T::c(lobe.cx.luminance()), wo.y * T::c(lobe.cy.luminance()), wo.z * T::c(lobe.cz.luminance()));
     let n = sampling_exponent(lobe);
     let len = a.length();
     let w = (len.powf(T::c(n)) * T::c(2.0 * PI / (n + 1.0))).keep(len.gt(T::zero())).finite_or_zero();

@@ -41,7 +41,13 @@ pub(crate) trait TwoLobes: Model {
 
 /// Sample a [`TwoLobes`] model: the diffuse lobe where `uc < p_diffuse`, else the glossy one.
 #[inline(always)]
-pub(crate) fn diffuse_or_glossy<T: Real, M: TwoLobes>(m: &M, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+pub(crate) fn diffuse_or_glossy<T: Real, M: TwoLobes>(
+    m: &M,
+    wo: V3<T>,
+    uc: T,
+    u: [T; 2],
+    mode: TransportMode,
+) -> Sampled<T> {
     let p_diffuse = m.diffuse_probability();
     if p_diffuse >= 1.0 {
         return reflection_sample(m, wo, cosine_hemisphere(u), T::Mask::splat(true), mode);

@@ -502,7 +502,11 @@ pub(crate) mod per_lane {
         let specular = T::from_fn(|i| get(i, &|b| if b.is_specular() { 1.0 } else { 0.0 })).gt(T::zero());
         let transmission = T::from_fn(|i| get(i, &|b| if b.is_transmission() { 1.0 } else { 0.0 })).gt(T::zero());
         Sampled {
-            wi: V3::new(T::from_fn(|i| get(i, &|b| b.wi.x)), T::from_fn(|i| get(i, &|b| b.wi.y)), T::from_fn(|i| get(i, &|b| b.wi.z))),
+            wi: V3::new(
+                T::from_fn(|i| get(i, &|b| b.wi.x)),
+                T::from_fn(|i| get(i, &|b| b.wi.y)),
+                T::from_fn(|i| get(i, &|b| b.wi.z)),
+            ),
             f: C3([0, 1, 2].map(|c| T::from_fn(|i| get(i, &|b| b.f[c])))),
             pdf: T::from_fn(|i| get(i, &|b| b.pdf)),
             eta: T::from_fn(|i| s[i].map(|b| b.eta).unwrap_or(1.0)),

@@ -55,10 +55,7 @@ impl Model for OrenNayar {
         let sin_alpha = T::select(i_higher, sin_o, sin_i);
         let tan_beta = T::select(i_higher, sin_i / wi.z, sin_o / wo.z);
         let s = T::c(self.b) * max_cos * sin_alpha * tan_beta + T::c(self.a);
-        C3::c(self.reflectance * FRAC_1_PI)
-            .scale(s)
-            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
-            .finite_or_zero()
+        C3::c(self.reflectance * FRAC_1_PI).scale(s).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
     }
 
     #[inline(always)]
@@ -73,7 +70,8 @@ impl Model for OrenNayar {
 }
 
 const REFLECTANCE: Param = nonneg_color("reflectance", "the facets' albedo R");
-const SIGMA: Param = Param::number("sigma", "an angle in degrees", 0.0, 90.0, "facet slope standard deviation, degrees");
+const SIGMA: Param =
+    Param::number("sigma", "an angle in degrees", 0.0, 90.0, "facet slope standard deviation, degrees");
 
 /// `{"type":"oren-nayar","reflectance":[..],"sigma":DEGREES}`
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -36,7 +36,6 @@ impl Phong {
     pub fn specular_scale(&self) -> f64 {
         if self.normalized { (self.exponent + 2.0) * INV_2PI } else { 1.0 }
     }
-
 }
 
 impl TwoLobes for Phong {
@@ -143,11 +142,7 @@ impl Description for PhongDesc {
             DIFFUSE,
             SPECULAR,
             EXPONENT,
-            Param {
-                name: "normalized",
-                kind: Kind::Bool { default: false },
-                doc: "scale the lobe by (n+2)/(2 pi)",
-            },
+            Param { name: "normalized", kind: Kind::Bool { default: false }, doc: "scale the lobe by (n+2)/(2 pi)" },
             AMBIENT,
         ],
         example: r#"{"type":"phong","diffuse":[0.5,0.2,0.1],"specular":0.3,"exponent":40,"normalized":true}"#,

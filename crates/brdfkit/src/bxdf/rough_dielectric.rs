@@ -40,12 +40,11 @@ struct Half<T: Real> {
 }
 
 impl RoughDielectric {
+    /// G(wo, wi) / (4 |cos_o cos_i|): the masking of both directions (either side), over the
+    /// cosines the model divides by.
     #[inline(always)]
-    fn g<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
-        match self.masking {
-            Masking::SmithCorrelated => (T::one() + self.distribution.lambda(wo) + self.distribution.lambda(wi)).recip(),
-            _ => self.distribution.g1(wo) * self.distribution.g1(wi),
-        }
+    fn g_over_4cos<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        self.masking.g_over_4cos(&self.distribution, wo, wi, V3::c(0.0, 0.0, 1.0))
     }
 
     #[inline(always)]
@@ -86,10 +85,11 @@ impl Model for RoughDielectric {
         let d = self.distribution.d(wm);
         let (om, im) = (wo.dot(wm), wi.dot(wm));
         let fr = fr_dielectric(om, self.eta);
-        let g = self.g(wo, wi);
-        let fr_value = d * g * fr / (T::c(4.0) * (wo.z * wi.z).abs());
-        let denom = (om / etap + im).sqr() * wi.z * wo.z;
-        let ft = (d * (T::one() - fr) * g * (im * om / denom).abs()) * radiance_scale(etap, mode);
+        let g4 = self.g_over_4cos(wo, wi);
+        let fr_value = d * g4 * fr;
+        // (1 - F) D G |wi.wm wo.wm| / (|cos_i cos_o| (wi.wm + wo.wm / eta_rel)^2).
+        let ft = (d * (T::one() - fr) * g4 * T::c(4.0) * (im * om).abs() / (om / etap + im).sqr())
+            * radiance_scale(etap, mode);
         C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
     }
 

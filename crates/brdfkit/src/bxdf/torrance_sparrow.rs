@@ -33,18 +33,33 @@ pub enum Masking {
 }
 
 impl Masking {
-    /// G(wo, wi) for the unit half vector wh of a reflection; both directions above the surface
-    /// and on the front of the facet.
+    /// G(wo, wi) / (4 |cos theta_o cos theta_i|) for the half vector `h` (not necessarily
+    /// normalised) of a reflection, both directions on the front of the facet: the factor of
+    /// D F in the Torrance-Sparrow model. The Smith forms follow from A(w) = |cos| (1 + Lambda(w))
+    /// (`MicrofacetDistribution::cos_one_plus_lambda`): separable, 1 / (4 A(wo) A(wi));
+    /// height-correlated, 1 / (4 (A(wo) |cos_i| + A(wi) |cos_o| - |cos_o cos_i|)).
     #[inline(always)]
-    pub fn g<T: Real>(self, d: &MicrofacetDistribution, wo: V3<T>, wi: V3<T>, wh: V3<T>) -> T {
-        match self {
+    pub fn g_over_4cos<T: Real>(self, d: &MicrofacetDistribution, wo: V3<T>, wi: V3<T>, h: V3<T>) -> T {
+        let (co, ci) = (wo.z.abs(), wi.z.abs());
+        let v = match self {
             Masking::VGroove => {
-                let two_nh_oh = T::c(2.0) * wh.z / wo.dot(wh).abs();
-                (two_nh_oh * wo.z.abs()).min(two_nh_oh * wi.z.abs()).min(T::one()).finite_or_zero()
+                // 2 (n.h)(n.w)/(wo.h), with n.h / wo.h free of h's length.
+                let k = T::c(2.0) * h.z / wo.dot(h).abs();
+                (k * co).min(k * ci).min(T::one()) / (T::c(4.0) * co * ci)
             }
-            Masking::Smith => d.g1(wo) * d.g1(wi),
-            Masking::SmithCorrelated => (T::one() + d.lambda(wo) + d.lambda(wi)).recip(),
-        }
+            Masking::Smith => (T::c(4.0) * d.cos_one_plus_lambda(wo) * d.cos_one_plus_lambda(wi)).recip(),
+            Masking::SmithCorrelated => {
+                let s = d.cos_one_plus_lambda(wo).mul_add(ci, d.cos_one_plus_lambda(wi) * co) - co * ci;
+                (T::c(4.0) * s).recip()
+            }
+        };
+        v.finite_or_zero()
+    }
+
+    /// G(wo, wi) itself.
+    #[inline(always)]
+    pub fn g<T: Real>(self, d: &MicrofacetDistribution, wo: V3<T>, wi: V3<T>, h: V3<T>) -> T {
+        (self.g_over_4cos(d, wo, wi, h) * T::c(4.0) * wo.z.abs() * wi.z.abs()).finite_or_zero()
     }
 
     pub fn name(self) -> &'static str {
@@ -67,14 +82,12 @@ pub struct TorranceSparrow {
 }
 
 impl TorranceSparrow {
-    /// Cosine-free value at a known unit half vector, for pairs above the surface.
+    /// Cosine-free value for the half vector `h` (not necessarily normalised) whose squared
+    /// cosine with wo is `cos2`, for pairs above the surface.
     #[inline(always)]
-    fn eval_wh<T: Real>(&self, wo: V3<T>, wi: V3<T>, wh: V3<T>) -> C3<T> {
-        let d = self.distribution.d(wh);
-        let g = self.masking.g(&self.distribution, wo, wi, wh);
-        let fr = self.fresnel.eval(wo.dot(wh));
-        let s = d * g / (T::c(4.0) * wo.z * wi.z);
-        (fr * s).tint(self.reflectance).finite_or_zero()
+    fn eval_h<T: Real>(&self, wo: V3<T>, wi: V3<T>, h: V3<T>, cos2: T) -> C3<T> {
+        let dg = self.distribution.d(h) * self.masking.g_over_4cos(&self.distribution, wo, wi, h);
+        (self.fresnel.eval_cos2(cos2) * dg).tint(self.reflectance).finite_or_zero()
     }
 }
 
@@ -88,7 +101,9 @@ impl Model for TorranceSparrow {
         let h = wo + wi;
         let len2 = h.length_squared();
         let valid = wo.z.gt(T::zero()) & wi.z.gt(T::zero()) & len2.gt(T::zero());
-        self.eval_wh(wo, wi, h * len2.sqrt().recip()).keep(valid)
+        // For unit wo and wi, wo.h = 1 + wo.wi = |h|^2 / 2: cos^2(wo, h) = |h|^2 / 4.
+        let cos2 = (len2 * T::c(0.25)).min(T::one());
+        self.eval_h(wo, wi, h, cos2).keep(valid)
     }
 
     #[inline(always)]
@@ -100,7 +115,7 @@ impl Model for TorranceSparrow {
         let no = T::Mask::splat(false);
         Sampled {
             wi,
-            f: self.eval_wh(wo, wi, wh),
+            f: self.eval_h(wo, wi, wh, (oh * oh).min(T::one())),
             pdf,
             eta: T::one(),
             valid: wo.z.gt(T::zero()) & oh.gt(T::zero()) & wi.z.gt(T::zero()),

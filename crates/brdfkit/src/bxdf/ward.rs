@@ -38,7 +38,6 @@ impl Ward {
         ((h.x * T::c(1.0 / self.alpha_x)).sqr() + (h.y * T::c(1.0 / self.alpha_y)).sqr()) / (h.z * h.z)
     }
 
-
     /// Density of the sampled half vectors.
     #[inline(always)]
     fn pdf_h<T: Real>(&self, h: V3<T>) -> T {
@@ -74,10 +73,9 @@ impl Model for Ward {
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
         let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
-        let spec = ((-self.exponent(h)).exp() / (wi.z * wo.z).sqrt()
-            * T::c(INV_4PI / (self.alpha_x * self.alpha_y)))
-        .keep(h.z.gt(T::zero()))
-        .finite_or_zero();
+        let spec = ((-self.exponent(h)).exp() / (wi.z * wo.z).sqrt() * T::c(INV_4PI / (self.alpha_x * self.alpha_y)))
+            .keep(h.z.gt(T::zero()))
+            .finite_or_zero();
         (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
             .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
             .finite_or_zero()
@@ -122,13 +120,7 @@ impl Description for WardDesc {
     const INFO: ModelInfo = ModelInfo {
         name: "ward",
         summary: "Ward 1992 anisotropic Gaussian",
-        params: &[
-            DIFFUSE,
-            SPECULAR,
-            ALPHA,
-            ALPHA_X,
-            ALPHA_Y,
-        ],
+        params: &[DIFFUSE, SPECULAR, ALPHA, ALPHA_X, ALPHA_Y],
         example: r#"{"type":"ward","diffuse":0.1,"specular":0.2,"alpha_x":0.05,"alpha_y":0.3}"#,
     };
 

@@ -77,9 +77,7 @@ impl FresnelDesc {
             FresnelDesc::Dielectric(DielectricFresnelDesc { eta }) => {
                 Fresnel::Dielectric { eta: eta.resolve(&join(path, "eta"))? }
             }
-            FresnelDesc::Schlick(SchlickDesc { r0 }) => {
-                Fresnel::Schlick { r0: R0.check_color(&join(path, "r0"), r0)? }
-            }
+            FresnelDesc::Schlick(SchlickDesc { r0 }) => Fresnel::Schlick { r0: R0.check_color(&join(path, "r0"), r0)? },
             FresnelDesc::Conductor(ConductorDesc { eta, k, material, reflectance }) => {
                 let (eta, k) = match (eta, k, material, reflectance) {
                     (Some(e), Some(k), None, None) => {
@@ -113,4 +111,3 @@ impl FresnelDesc {
         })
     }
 }
-

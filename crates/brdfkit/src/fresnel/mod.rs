@@ -97,26 +97,30 @@ pub fn fr_conductor<T: Real>(cos_i: T, eta: Rgb, k: Rgb) -> C3<T> {
     ])
 }
 
-/// The same reflectance as `fr_complex`, in real arithmetic (two square roots and two divisions
-/// instead of complex ones): with a^2 + b^2 = |(eta + i k)^2 - sin^2|, a = Re sqrt of it,
-/// Rs = (a^2 + b^2 - 2 a cos + cos^2) / (a^2 + b^2 + 2 a cos + cos^2) and
-/// Rp = Rs (cos^2 (a^2 + b^2) - 2 a cos sin^2 + sin^4) / (cos^2 (a^2 + b^2) + 2 a cos sin^2 + sin^4)
-/// (Born & Wolf 13.2; in this form, pbrt-v3 section 8.2.1). `cos_i` in [0, 1].
+/// The same reflectance as `fr_complex`, in real arithmetic (two square roots and one division
+/// instead of complex ones): with p = a^2 + b^2 = |(eta + i k)^2 - sin^2|, a = Re sqrt of it,
+/// Rs = (p + cos^2 - 2 a cos) / (p + cos^2 + 2 a cos) and
+/// Rp = Rs (cos^2 p - 2 a cos sin^2 + sin^4) / (cos^2 p + 2 a cos sin^2 + sin^4)
+/// (Born & Wolf 13.2; in this form, pbrt-v3 section 8.2.1), so that
+/// F = (Rs + Rp)/2 = (p + cos^2 - 2 a cos)(cos^2 p + sin^4) / ((p + cos^2 + 2 a cos)(cos^2 p + sin^4 + 2 a cos sin^2)).
+/// `cos_i` in [0, 1].
 #[inline(always)]
 pub fn fr_conductor_real<T: Real>(cos_i: T, eta: f64, k: f64) -> T {
     let c = cos_i.clamp(T::zero(), T::one());
-    let cos2 = c * c;
+    fr_conductor_cos2(c * c, eta, k)
+}
+
+/// `fr_conductor_real` from the squared cosine, in [0, 1].
+#[inline(always)]
+pub fn fr_conductor_cos2<T: Real>(cos2: T, eta: f64, k: f64) -> T {
     let sin2 = T::one() - cos2;
     let t0 = T::c(eta * eta - k * k) - sin2;
-    let a2b2 = t0.mul_add(t0, T::c(4.0 * eta * eta * k * k)).sqrt();
-    let a = ((a2b2 + t0) * T::c(0.5)).safe_sqrt();
-    let t1 = a2b2 + cos2;
-    let t2 = T::c(2.0) * c * a;
-    let rs = (t1 - t2) / (t1 + t2);
-    let t3 = cos2.mul_add(a2b2, sin2 * sin2);
-    let t4 = t2 * sin2;
-    let rp = rs * (t3 - t4) / (t3 + t4);
-    let r = (rp + rs) * T::c(0.5);
+    let p = t0.mul_add(t0, T::c(4.0 * eta * eta * k * k)).sqrt();
+    // 2 a cos = 2 sqrt((p + t0) / 2 cos^2).
+    let ac2 = ((p + t0) * cos2 * T::c(0.5)).safe_sqrt() * T::c(2.0);
+    let t1 = p + cos2;
+    let t3 = cos2.mul_add(p, sin2 * sin2);
+    let r = (t1 - ac2) * t3 / ((t1 + ac2) * ac2.mul_add(sin2, t3));
     T::select(r.is_finite(), r, T::one())
 }
 
@@ -176,6 +180,21 @@ impl Fresnel {
             Fresnel::Dielectric { eta } => C3::splat(fr_dielectric(cos_i, eta)),
             Fresnel::Conductor { eta, k } => fr_conductor(cos_i.abs(), eta, k),
             Fresnel::Schlick { r0 } => fr_schlick(cos_i, r0),
+        }
+    }
+
+    /// Reflectance at a non-negative cosine given by its square (conductors need only the
+    /// square).
+    #[inline(always)]
+    pub fn eval_cos2<T: Real>(&self, cos2: T) -> C3<T> {
+        match *self {
+            Fresnel::Conductor { eta, k } => C3([
+                fr_conductor_cos2(cos2, eta[0], k[0]),
+                fr_conductor_cos2(cos2, eta[1], k[1]),
+                fr_conductor_cos2(cos2, eta[2], k[2]),
+            ]),
+            Fresnel::None => C3::splat(T::one()),
+            _ => self.eval(cos2.safe_sqrt()),
         }
     }
 

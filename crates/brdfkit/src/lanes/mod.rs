@@ -16,13 +16,13 @@
 //! `f64` and single-precision polynomial approximations over the lanes (`poly`), written once
 //! over [`Lanes`].
 
+#[cfg(target_arch = "aarch64")]
+mod neon;
 mod poly;
 mod scalar;
 mod vec;
 #[cfg(target_arch = "x86_64")]
 mod x86;
-#[cfg(target_arch = "aarch64")]
-mod neon;
 
 pub use vec::{C3, V3};
 
@@ -30,7 +30,9 @@ use std::fmt::Debug;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
 /// A lane mask: which lanes a condition holds for (`bool` for scalars).
-pub trait Mask: Copy + Debug + Send + Sync + BitAnd<Output = Self> + BitOr<Output = Self> + BitXor<Output = Self> + Not<Output = Self> {
+pub trait Mask:
+    Copy + Debug + Send + Sync + BitAnd<Output = Self> + BitOr<Output = Self> + BitXor<Output = Self> + Not<Output = Self>
+{
     /// The same value in every lane.
     fn splat(b: bool) -> Self;
     /// Whether any lane is set.

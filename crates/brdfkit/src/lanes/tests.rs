@@ -87,7 +87,8 @@ impl Kernel for Eval<'_> {
 
 /// Inputs and the f32-precision tolerance (relative, with an absolute floor) of each function.
 fn cases(op: Op) -> (Vec<f64>, Vec<f64>, f64, f64) {
-    let lin = |a: f64, b: f64, n: usize| -> Vec<f64> { (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect() };
+    let lin =
+        |a: f64, b: f64, n: usize| -> Vec<f64> { (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect() };
     let mut s = crate::sampling::Sampler::new(5, 9);
     match op {
         Op::Exp => (lin(-90.0, 89.0, 20001), vec![0.0; 20001], 4e-7, 0.0),
@@ -111,7 +112,9 @@ fn cases(op: Op) -> (Vec<f64>, Vec<f64>, f64, f64) {
         Op::Erf => (lin(-6.0, 6.0, 20001), vec![0.0; 20001], 4e-7, 1e-30),
         Op::Erfc => (lin(-6.0, 9.0, 20001), vec![0.0; 20001], 4e-7, 1e-38),
         Op::Erfinv => (lin(-0.999_999, 0.999_999, 20001), vec![0.0; 20001], 2e-6, 1e-30),
-        Op::Floor => (lin(-1e7, 1e7, 20001).into_iter().chain(lin(-3.0, 3.0, 2001)).collect(), vec![0.0; 22002], 0.0, 0.0),
+        Op::Floor => {
+            (lin(-1e7, 1e7, 20001).into_iter().chain(lin(-3.0, 3.0, 2001)).collect(), vec![0.0; 22002], 0.0, 0.0)
+        }
         Op::Sqrt => (lin(0.0, 1e6, 20001), vec![0.0; 20001], 1.2e-7, 0.0),
         Op::Copysign => (lin(-5.0, 5.0, 2001), lin(5.0, -5.0, 2001), 0.0, 0.0),
         Op::Gather => (lin(-3.0, 40.0, 44), vec![0.0; 44], 0.0, 0.0),

@@ -83,7 +83,14 @@ impl<T: Real> V3<T> {
         let ok = sin2_t.lt(T::one());
         let cos_t = (T::one() - sin2_t).safe_sqrt();
         let k = cos_i.mul_add(inv_eta, -cos_t);
-        (V3::new(k.mul_add(n.x, -self.x * inv_eta), k.mul_add(n.y, -self.y * inv_eta), k.mul_add(n.z, -self.z * inv_eta)), ok)
+        (
+            V3::new(
+                k.mul_add(n.x, -self.x * inv_eta),
+                k.mul_add(n.y, -self.y * inv_eta),
+                k.mul_add(n.z, -self.z * inv_eta),
+            ),
+            ok,
+        )
     }
     /// Two unit vectors (s, t) completing the unit normal `self` to a right-handed orthonormal
     /// basis, continuous except where n.z changes sign (Duff et al. 2017, "Building an

@@ -20,7 +20,9 @@ const SSE2: Sse2 = unsafe { Sse2::new_unchecked() };
 
 /// # Safety
 /// The CPU supports the AVX-512 features of pulp's `V4` (F, BW, CD, DQ, VL) and AVX2/FMA.
-#[target_feature(enable = "avx512f,avx512bw,avx512cd,avx512dq,avx512vl,avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
+#[target_feature(
+    enable = "avx512f,avx512bw,avx512cd,avx512dq,avx512vl,avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2"
+)]
 pub(super) unsafe fn run_avx512<K: Kernel>(k: K) -> K::Output {
     k.run::<F32x16>()
 }
@@ -662,13 +664,8 @@ impl F32x4 {
     }
 }
 
-binops!(
-    F32x4,
-    |a, b| SSE._mm_add_ps(a, b),
-    |a, b| SSE._mm_sub_ps(a, b),
-    |a, b| SSE._mm_mul_ps(a, b),
-    |a, b| SSE._mm_div_ps(a, b)
-);
+binops!(F32x4, |a, b| SSE._mm_add_ps(a, b), |a, b| SSE._mm_sub_ps(a, b), |a, b| SSE._mm_mul_ps(a, b), |a, b| SSE
+    ._mm_div_ps(a, b));
 
 impl Real for F32x4 {
     type Mask = M4;
@@ -790,10 +787,8 @@ impl Lanes for F32x4 {
     fn frexp(self) -> (F32x4, F32x4) {
         let b = self.bits();
         let e = SSE2._mm_sub_epi32(SSE2._mm_srli_epi32::<23>(b), SSE2._mm_set1_epi32(127));
-        let m = SSE2._mm_or_si128(
-            SSE2._mm_and_si128(b, SSE2._mm_set1_epi32(0x007f_ffff)),
-            SSE2._mm_set1_epi32(0x3f80_0000),
-        );
+        let m = SSE2
+            ._mm_or_si128(SSE2._mm_and_si128(b, SSE2._mm_set1_epi32(0x007f_ffff)), SSE2._mm_set1_epi32(0x3f80_0000));
         (F32x4::from_bits(m), F32x4(SSE2._mm_cvtepi32_ps(e)))
     }
 }

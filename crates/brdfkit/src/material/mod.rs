@@ -48,7 +48,6 @@ pub fn join(path: &str, field: &str) -> String {
     if path.is_empty() { field.to_string() } else { format!("{path}.{field}") }
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // The schema
 
@@ -110,7 +109,11 @@ const MIX_WEIGHT: Param = crate::catalog::nonneg_color("weight", "the component'
 pub const MIX_INFO: ModelInfo = ModelInfo {
     name: "mix",
     summary: "weighted sum of materials, sampled in proportion to the weights",
-    params: &[Param { name: "components", kind: Kind::List, doc: "non-empty list of {weight: number or RGB >= 0, bsdf: material}" }],
+    params: &[Param {
+        name: "components",
+        kind: Kind::List,
+        doc: "non-empty list of {weight: number or RGB >= 0, bsdf: material}",
+    }],
     example: r#"{"type":"mix","components":[{"weight":0.7,"bsdf":{"type":"lambertian","reflectance":[0.1,0.3,0.6]}},{"weight":0.3,"bsdf":{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1},"fresnel":{"type":"dielectric","eta":1.5}}}]}"#,
 };
 

@@ -193,4 +193,3 @@ pub fn resolve_path(file: &str, base: Option<&Path>) -> PathBuf {
         _ => p.to_path_buf(),
     }
 }
-

@@ -12,10 +12,10 @@
 
 use super::MeasuredError;
 use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode, per_lane};
-use crate::lanes::{C3, Real, V3};
-use crate::sampling::cosine_hemisphere_density;
 use crate::geometry::{Vec2, Vec3};
+use crate::lanes::{C3, Real, V3};
 use crate::math::{FRAC_1_PI, PI};
+use crate::sampling::cosine_hemisphere_density;
 use crate::sampling::sample_cosine_hemisphere;
 use crate::spectrum::Rgb;
 use crate::spectrum::sampled::SpectrumToRgb;
@@ -327,7 +327,13 @@ impl IrregularBxdf {
         if !(wi.z > 0.0) {
             return None;
         }
-        Some(BsdfSample { wi, f: self.f_scalar(wo, wi), pdf: wi.z * FRAC_1_PI, flags: BxdfFlags::GLOSSY_REFLECTION, eta: 1.0 })
+        Some(BsdfSample {
+            wi,
+            f: self.f_scalar(wo, wi),
+            pdf: wi.z * FRAC_1_PI,
+            flags: BxdfFlags::GLOSSY_REFLECTION,
+            eta: 1.0,
+        })
     }
 }
 

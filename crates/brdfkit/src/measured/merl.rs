@@ -28,8 +28,8 @@
 
 use super::{MeasuredError, write_atomically};
 use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode, per_lane};
-use crate::lanes::{C3, Real, V3};
 use crate::geometry::{Vec2, Vec3};
+use crate::lanes::{C3, Real, V3};
 use crate::math::{FRAC_PI_2, PI};
 use crate::spectrum::Rgb;
 use std::path::Path;

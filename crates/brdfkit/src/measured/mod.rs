@@ -183,7 +183,11 @@ impl Description for MeasuredDesc {
         name: "measured",
         summary: "measured data: a MERL .binary table (Matusik et al. 2003) or irregular samples (.brdf, .csv)",
         params: &[
-            Param { name: "file", kind: Kind::File, doc: "data file, relative to the description's folder: .binary, .brdf or .csv" },
+            Param {
+                name: "file",
+                kind: Kind::File,
+                doc: "data file, relative to the description's folder: .binary, .brdf or .csv",
+            },
             Param {
                 name: "format",
                 kind: Kind::Choice { options: MeasuredFormat::NAMES, default: None },
@@ -202,11 +206,15 @@ impl Description for MeasuredDesc {
         let format = match &self.format {
             None => None,
             Some(f) => Some(MeasuredFormat::from_name(f).ok_or_else(|| {
-                err(&join(path, "format"), format!("unknown format `{f}` (known: {})", MeasuredFormat::NAMES.join(", ")))
+                err(
+                    &join(path, "format"),
+                    format!("unknown format `{f}` (known: {})", MeasuredFormat::NAMES.join(", ")),
+                )
             })?),
         };
-        let m = Measured::load(&resolve_path(&self.file, base), format, MeasuredOptions { interpolate: self.interpolate })
-            .map_err(|e| err(&join(path, "file"), e.to_string()))?;
+        let m =
+            Measured::load(&resolve_path(&self.file, base), format, MeasuredOptions { interpolate: self.interpolate })
+                .map_err(|e| err(&join(path, "file"), e.to_string()))?;
         if self.interpolate && !matches!(m, Measured::Table(_)) {
             return Err(err(&join(path, "interpolate"), "interpolation applies to MERL tables only"));
         }
