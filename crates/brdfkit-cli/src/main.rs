@@ -45,6 +45,8 @@ enum Command {
     Tabulate(cmd::tabulate::Args),
     /// Generate MERL tables of randomised analytic materials, with a manifest
     Synth(cmd::synth::Args),
+    /// The interactive explorer in the browser, served by this binary
+    Explore(cmd::explore::Args),
 }
 
 fn main() {
@@ -72,6 +74,7 @@ fn main() {
         Command::Gallery(a) => cmd::gallery::run(a),
         Command::Tabulate(a) => cmd::tabulate::run(a),
         Command::Synth(a) => cmd::synth::run(a),
+        Command::Explore(a) => cmd::explore::run(a),
     };
     common::finish(result);
 }

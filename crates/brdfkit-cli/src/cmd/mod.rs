@@ -2,6 +2,7 @@ pub mod albedo;
 pub mod bench;
 pub mod check;
 pub mod eval;
+pub mod explore;
 pub mod gallery;
 pub mod list;
 pub mod plot;
