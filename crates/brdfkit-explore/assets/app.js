@@ -238,8 +238,7 @@ function drawAll() {
   if (v && ids.includes(fid)) {
     Plots.slice($('slice'), v.slice.size, v.slice.rgb, v.slice.max, S.log);
     lap('slice');
-    const bytes = Uint8Array.from(atob(v.sphere.rgb_base64), (c) => c.charCodeAt(0));
-    Plots.rgbImage($('sphere-point'), v.sphere.size, bytes);
+    Plots.rgbImage($('sphere-point'), v.sphere.size, atob(v.sphere.rgb_base64));
     lap('sphere');
     const out = $('probe-value');
     if (v.probe) {
@@ -766,6 +765,7 @@ async function main() {
   $('exposure').addEventListener('input', (ev) => { S.exposure = Number($('exposure').value); requestUpdate(ev, { material: true }); });
   $('filter').addEventListener('input', renderList);
   $('json').addEventListener('input', onJsonInput);
+  $('json').addEventListener('blur', () => { if (!$('json-error').textContent) setTimeout(showJson, 0); });
   for (const [k, i] of [['probe-theta', 0], ['probe-phi', 1]]) {
     $(k).addEventListener('change', (ev) => { S.probe[i] = Number($(k).value); requestUpdate(ev); });
   }

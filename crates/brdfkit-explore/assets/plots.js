@@ -151,8 +151,13 @@ const Plots = (() => {
     // black); log: three decades below the largest value.
     let m = vmax > 0 ? vmax : 1;
     if (!log) {
-      const vals = rgb.filter((v) => v != null && v > 0).sort((a, b) => a - b);
-      if (vals.length) m = vals[Math.min(vals.length - 1, Math.floor(0.98 * vals.length))];
+      const vals = new Float32Array(rgb.length);
+      let n = 0;
+      for (const v of rgb) if (v != null && v > 0) vals[n++] = v;
+      if (n) {
+        const sorted = vals.subarray(0, n).sort();
+        m = sorted[Math.min(n - 1, Math.floor(0.98 * n))];
+      }
     }
     const srgb = (v) => {
       const x = Math.min(1, Math.max(0, v));
@@ -180,13 +185,15 @@ const Plots = (() => {
     ctx.save(); ctx.translate(10, 2 + side); ctx.rotate(-Math.PI / 2); ctx.fillText('θd →', side - 28, 0); ctx.restore();
   }
 
-  // An RGB byte image (row 0 at the top) scaled to fill the canvas.
-  function rgbImage(canvas, size, bytes) {
+  // An RGB byte image (row 0 at the top), given as a binary string (what atob returns), scaled
+  // to fill the canvas.
+  function rgbImage(canvas, size, bin) {
     const ctx = canvas.getContext('2d');
     const img = ctx.createImageData(size, size);
-    for (let i = 0; i < size * size; i++) {
-      img.data[4 * i] = bytes[3 * i]; img.data[4 * i + 1] = bytes[3 * i + 1]; img.data[4 * i + 2] = bytes[3 * i + 2];
-      img.data[4 * i + 3] = 255;
+    const d = img.data;
+    for (let i = 0, j = 0; i < size * size; i++, j += 3) {
+      d[4 * i] = bin.charCodeAt(j); d[4 * i + 1] = bin.charCodeAt(j + 1); d[4 * i + 2] = bin.charCodeAt(j + 2);
+      d[4 * i + 3] = 255;
     }
     if (canvas.width === size && canvas.height === size) { ctx.putImageData(img, 0, 0); return; }
     const tmp = document.createElement('canvas');
