@@ -487,6 +487,9 @@ fn rebase_refs(material: &mut Value, root: &DataRoot, folder: &Path) -> Result<(
 /// A bounded cache of built BSDFs, least recently used out first. Measured tables weigh more.
 pub struct BsdfCache {
     inner: Mutex<CacheInner>,
+    /// One lock per description being built, so that concurrent requests for a material not
+    /// yet cached build it once (a MERL table is 35 MB to read).
+    building: Mutex<HashMap<String, Arc<Mutex<()>>>>,
 }
 
 struct CacheInner {
@@ -501,7 +504,10 @@ const MEASURED_WEIGHT: usize = 25;
 
 impl Default for BsdfCache {
     fn default() -> Self {
-        BsdfCache { inner: Mutex::new(CacheInner { map: HashMap::new(), order: VecDeque::new(), weight: 0 }) }
+        BsdfCache {
+            inner: Mutex::new(CacheInner { map: HashMap::new(), order: VecDeque::new(), weight: 0 }),
+            building: Mutex::new(HashMap::new()),
+        }
     }
 }
 
@@ -511,6 +517,19 @@ impl BsdfCache {
         if let Some(b) = self.lookup(&r.key) {
             return Ok(b);
         }
+        let gate = self.building.lock().unwrap_or_else(|p| p.into_inner()).entry(r.key.clone()).or_default().clone();
+        let built = {
+            let _g = gate.lock().unwrap_or_else(|p| p.into_inner());
+            match self.lookup(&r.key) {
+                Some(b) => Ok(b),
+                None => self.build(r),
+            }
+        };
+        self.building.lock().unwrap_or_else(|p| p.into_inner()).remove(&r.key);
+        built
+    }
+
+    fn build(&self, r: &Resolved) -> Result<Arc<Bsdf>, ApiError> {
         let desc = MaterialDesc::from_value(r.desc.clone()).map_err(|e| ApiError::from_desc("material.", e))?;
         let bsdf = Arc::new(desc.build().map_err(|e| ApiError::from_desc("material.", e))?);
         let w = if r.measured { MEASURED_WEIGHT } else { 1 };
