@@ -355,7 +355,7 @@ async fn the_page_in_headless_chromium() {
             settle(&c).await;
             assert_eq!(js(&c, "return JSON.stringify(__explore.errors);").await, "{}", "model {m} after an edit");
         }
-        probe_agrees_with_eval(&c, None, m).await.1;
+        probe_agrees_with_eval(&c, None, m).await;
     }
 
     // 5. A measured file opens from the list; several materials are compared at once.

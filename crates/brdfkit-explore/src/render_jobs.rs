@@ -156,7 +156,7 @@ impl Jobs {
             let now = Instant::now();
             jobs.retain(|j| {
                 let f = *j.finished.lock().unwrap_or_else(|p| p.into_inner());
-                !f.is_some_and(|t| now.duration_since(t) > KEEP_FINISHED)
+                f.is_none_or(|t| now.duration_since(t) <= KEEP_FINISHED)
             });
             let running: Vec<Arc<Job>> = jobs.iter().filter(|j| j.is_running()).cloned().collect();
             if running.len() >= MAX_RUNNING {
@@ -252,8 +252,7 @@ fn run_job(job: &Job, bsdf: &Bsdf, spec: &RenderSpec, env: Arc<EnvMap>, pool: &r
 pub async fn wait_for(job: &Job, after: u32, timeout: Duration) -> Snapshot {
     let mut rx = job.subscribe();
     let _ = tokio::time::timeout(timeout, rx.wait_for(|s| s.pass > after || s.state != JobState::Running)).await;
-    let s = rx.borrow().clone();
-    s
+    rx.borrow().clone()
 }
 
 /// Parse a tone map name for the API.
