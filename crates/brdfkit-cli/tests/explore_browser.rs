@@ -2,7 +2,7 @@
 //! `chromedriver` with fantoccini): it loads with no console error; every view draws; moving a
 //! slider changes the lobe and the plots (pixels differ), and the time from each input event to
 //! the frame drawn is printed; every model of the schema opens and edits through the panel; a
-//! measured file opens; editing the JSON to an invalid value shows the server's message; values
+//! file of each measured format (MERL, Cornell, CSV) opens; editing the JSON to an invalid value shows the server's message; values
 //! read back from the page agree with `brdfkit eval`; a screenshot goes to
 //! docs/images/explore.png.
 //!
@@ -232,6 +232,24 @@ async fn the_page_in_headless_chromium() {
     std::fs::create_dir_all(dir.join("data")).unwrap();
     let acryl = dir.join("data/acryl_blue.brdf");
     std::fs::copy(shared_data().join("brdfs/cornell/acryl_blue.brdf"), &acryl).unwrap();
+    // A MERL table of a GGX copper and an angle CSV of a constant BRDF: every measured format.
+    let merl = dir.join("data/copper.binary");
+    let source = r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Cu"}}"#;
+    let bsdf = brdfkit::material::MaterialDesc::from_json_str(source).unwrap().build().unwrap();
+    let (table, _) =
+        brdfkit::measured::tabulate::tabulate_fn(&|wo, wi| bsdf.f(wo, wi, brdfkit::TransportMode::Radiance));
+    std::fs::write(&merl, table.to_bytes()).unwrap();
+    let csv = dir.join("data/grey.csv");
+    let mut rows = String::from("# theta_i,phi_i,theta_o,phi_o,r,g,b\n");
+    for ti in 0..9 {
+        for to in 0..9 {
+            for po in 0..12 {
+                let (ti, to, po) = (ti as f64 * 0.17, to as f64 * 0.17, po as f64 * 0.52);
+                rows += &format!("{ti},0,{to},{po},0.15,0.12,0.09\n");
+            }
+        }
+    }
+    std::fs::write(&csv, rows).unwrap();
     let mut server = Explorer::start(&["--data", dir.join("data").to_str().unwrap()]);
 
     let driver = Driver::start(&chromedriver);
@@ -376,6 +394,21 @@ async fn the_page_in_headless_chromium() {
     probe_agrees_with_eval(&c, Some(&measured), "Cornell acryl_blue").await;
     let stats = canvas_stats(&c).await;
     assert_all_drawn(&stats, "with the measured file");
+    for (id, path) in [("data/copper.binary", &merl), ("data/grey.csv", &csv)] {
+        let frames = js(&c, "return __explore.frames;").await.as_u64().unwrap();
+        js(&c, &format!(r#"document.querySelector('.mat[data-id="{id}"] .name').click();"#)).await;
+        wait_for(&c, &format!("__explore.frames > {frames} && !__explore.inflight && !__explore.dirty"), id).await;
+        assert_eq!(js(&c, "return JSON.stringify(__explore.errors);").await, "{}", "{id}");
+        let m = format!(r#"{{"type":"measured","file":"{}"}}"#, path.display());
+        probe_agrees_with_eval(&c, Some(&m), id).await;
+        let stats = canvas_stats(&c).await;
+        for v in ["lobe", "polar-in", "plot-theta-v", "slice", "sphere-point"] {
+            assert!(stats[v]["differ"].as_f64().unwrap() > 0.0, "{id}: {v} is blank");
+        }
+    }
+    // Back to three materials compared (gold, the Cornell file, the Lambertian) for the picture.
+    js(&c, r#"for (const id of ['data/copper.binary', 'data/grey.csv']) document.querySelector(`.mat[data-id="${id}"] input`).click();"#).await;
+    settle(&c).await;
 
     // 6. Editing the JSON to an invalid value shows the server's message beside it.
     js(&c, r#"document.querySelector('.mat[data-id="gallery/ggx-gold"] .name').click();"#).await;

@@ -765,7 +765,12 @@ async function main() {
   $('exposure').addEventListener('input', (ev) => { S.exposure = Number($('exposure').value); requestUpdate(ev, { material: true }); });
   $('filter').addEventListener('input', renderList);
   $('json').addEventListener('input', onJsonInput);
-  $('json').addEventListener('blur', () => { if (!$('json-error').textContent) setTimeout(showJson, 0); });
+  // On leaving the editor, lay the text out again if it holds the material as applied.
+  $('json').addEventListener('blur', () => {
+    let same = false;
+    try { same = JSON.stringify(JSON.parse($('json').value)) === JSON.stringify(materialOf(S.active)); } catch (e) { same = false; }
+    if (same) setTimeout(showJson, 0);
+  });
   for (const [k, i] of [['probe-theta', 0], ['probe-phi', 1]]) {
     $(k).addEventListener('change', (ev) => { S.probe[i] = Number($(k).value); requestUpdate(ev); });
   }
