@@ -51,6 +51,8 @@ enum Command {
     Export(cmd::export::Args),
     /// The data-driven model: build, info, project, reconstruct, error, traits, navigate, map
     Db(cmd::db::Args),
+    /// The interactive explorer in the browser, served by this binary
+    Explore(cmd::explore::Args),
 }
 
 fn main() {
@@ -86,6 +88,7 @@ fn main() {
         Command::Fit(a) => cmd::fit::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Db(a) => cmd::db::run(a),
+        Command::Explore(a) => cmd::explore::run(a),
     };
     common::finish(result);
 }

@@ -5,6 +5,7 @@ pub mod db;
 pub mod eval;
 pub mod export;
 pub mod fit;
+pub mod explore;
 pub mod gallery;
 pub mod list;
 pub mod plot;
