@@ -684,8 +684,8 @@ function renderExports() {
   const c = $('exports');
   c.innerHTML = '';
   for (const x of S.info.exports) {
-    // Mitsuba and pbrt-v4 come from brdfkit-fit's export (issue 9): disabled until the server
-    // says they are available.
+    // Mitsuba 3 and pbrt-v4 come from the fitter's exporter; a format the server lacks stays
+    // disabled with its reason as the tooltip.
     const b = el('button', { 'data-format': x.format, disabled: !x.available, title: x.available ? `download the material as ${x.label}` : x.reason }, `Export ${x.label}`);
     b.addEventListener('click', () => doExport(x.format));
     c.append(b);

@@ -1,18 +1,12 @@
-//! Export of a material from the page.
-//!
-//! JSON (the material description, validated) is always available. Mitsuba 3 and pbrt-v4
-//! exports belong to the fitter's `brdfkit export` (crate brdfkit-fit, issue 9), which is not
-//! part of this build yet.
-//!
-//! HOOK (issue 9): when brdfkit-fit's export lands, add `brdfkit-fit` as a dependency, return
-//! `available: true` for "mitsuba" and "pbrt-v4" in `FORMATS`, and call its exporter from
-//! `export` below. The page builds its export buttons from `GET /api/info`'s `exports`: the
-//! Mitsuba and pbrt buttons stay disabled (with this reason as their tooltip) until then, and
-//! `POST /api/export` answers 422 for them.
+//! Export of a material from the page: the description as JSON (validated), or through the
+//! fitter's exporter (`brdfkit export`, crate brdfkit-fit) as a Mitsuba 3 `<bsdf>` element or
+//! pbrt-v4 `Material` statements. A material those renderers cannot express (a measured table,
+//! a model they lack) is a 422 with the exporter's message naming what is missing.
 
 use crate::error::ApiError;
 use axum::http::StatusCode;
 use brdfkit::material::MaterialDesc;
+use brdfkit_fit::export::Target;
 
 /// An export format: name, whether this build has it, and why not.
 pub struct Format {
@@ -22,12 +16,10 @@ pub struct Format {
     pub reason: &'static str,
 }
 
-const NOT_YET: &str = "needs brdfkit export from brdfkit-fit (issue 9), not in this build yet";
-
 pub const FORMATS: &[Format] = &[
     Format { name: "json", label: "JSON", available: true, reason: "" },
-    Format { name: "mitsuba", label: "Mitsuba 3", available: false, reason: NOT_YET },
-    Format { name: "pbrt-v4", label: "pbrt-v4", available: false, reason: NOT_YET },
+    Format { name: "mitsuba", label: "Mitsuba 3", available: true, reason: "" },
+    Format { name: "pbrt-v4", label: "pbrt-v4", available: true, reason: "" },
 ];
 
 /// The exported file: (content type, file name, bytes).
@@ -42,6 +34,16 @@ pub fn export(desc: &MaterialDesc, format: &str) -> Result<(&'static str, String
             format!("export to {} is not available: {}", f.label, f.reason),
         ));
     }
-    let text = serde_json::to_string_pretty(&desc.to_value()).unwrap_or_default() + "\n";
-    Ok(("application/json", format!("{}.json", desc.type_name()), text.into_bytes()))
+    let value = desc.to_value();
+    let (target, mime, ext) = match f.name {
+        "mitsuba" => (Target::Mitsuba, "application/xml", "xml"),
+        "pbrt-v4" => (Target::PbrtV4, "text/plain; charset=utf-8", "pbrt"),
+        _ => {
+            let text = serde_json::to_string_pretty(&value).unwrap_or_default() + "\n";
+            return Ok(("application/json", format!("{}.json", desc.type_name()), text.into_bytes()));
+        }
+    };
+    let text = brdfkit_fit::export::export(&value, None, target)
+        .map_err(|e| ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, format!("export to {}: {e}", f.label)))?;
+    Ok((mime, format!("{}.{ext}", desc.type_name()), text.into_bytes()))
 }

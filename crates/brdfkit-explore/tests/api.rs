@@ -311,15 +311,29 @@ async fn sphere_is_a_png_and_export_gives_json_or_the_hook() {
     assert!(r.headers()["content-disposition"].to_str().unwrap().contains("measured.json"));
     let v: Value = r.json().await.unwrap();
     assert_eq!(v["file"], "merl/copper.binary");
-    for f in ["mitsuba", "pbrt-v4"] {
-        let (st, v) =
-            post(&c, &format!("{}/api/export", s.url), json!({"material": "gallery/ggx-gold", "format": f})).await;
+    for (f, expect) in [("mitsuba", "type=\"roughconductor\""), ("pbrt-v4", "conductor")] {
+        let r = c
+            .post(format!("{}/api/export", s.url))
+            .json(&json!({"material": "gallery/ggx-gold", "format": f}))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200, "{f}");
+        let text = r.text().await.unwrap();
+        assert!(text.contains(expect), "{f}: {text}");
+        // A measured table has no Mitsuba or pbrt counterpart: 422 naming the model.
+        let (st, v) = post(
+            &c,
+            &format!("{}/api/export", s.url),
+            json!({"material": "data/descriptions/rough.json", "format": f}),
+        )
+        .await;
         assert_eq!(st, 422, "{f}: {v}");
-        assert!(v["error"].as_str().unwrap().contains("issue 9"));
+        assert!(v["error"].as_str().unwrap().contains("measured"), "{f}: {v}");
     }
     let info: Value = c.get(format!("{}/api/info", s.url)).send().await.unwrap().json().await.unwrap();
     let ex = info["exports"].as_array().unwrap();
-    assert_eq!(ex.iter().filter(|e| e["available"] == true).count(), 1);
+    assert_eq!(ex.iter().filter(|e| e["available"] == true).count(), 3);
 }
 
 /// A material named on the command line may use the files it names, even outside --data, but

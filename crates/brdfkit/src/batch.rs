@@ -7,8 +7,8 @@
 //! by lane through `Bsdf::eval`, `density` and `sample`.
 
 use crate::bsdf::Bsdf;
-use crate::bxdf::{Model, ModelVisitor, Sampled, TransportMode};
-use crate::lanes::{Kernel, Level, Real, V3, dispatch};
+use crate::bxdf::{BxdfFlags, Model, ModelVisitor, Sampled, TransportMode};
+use crate::lanes::{Kernel, Level, Mask, Real, V3, dispatch};
 
 /// Evaluate f for every pair (wo[k], wi[k]) of unit local directions at the active level.
 /// Panics if the slices differ in length.
@@ -73,6 +73,37 @@ pub fn sample_batch_at(
     mode: TransportMode,
     out: SampleOut,
 ) {
+    sample(bsdf, level, wo, uc, u, mode, out, None)
+}
+
+/// `sample_batch_at` that also reports the kind of each sample (`BxdfFlags::of_sample`: the
+/// side and whether it is a delta lobe; empty where there is no sample).
+#[allow(clippy::too_many_arguments)]
+pub fn sample_batch_flags_at(
+    bsdf: &Bsdf,
+    level: Level,
+    wo: [&[f32]; 3],
+    uc: &[f32],
+    u: [&[f32]; 2],
+    mode: TransportMode,
+    out: SampleOut,
+    flags: &mut [BxdfFlags],
+) {
+    assert_eq!(flags.len(), wo[0].len(), "sample_batch: every slice must have the same length");
+    sample(bsdf, level, wo, uc, u, mode, out, Some(flags))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sample(
+    bsdf: &Bsdf,
+    level: Level,
+    wo: [&[f32]; 3],
+    uc: &[f32],
+    u: [&[f32]; 2],
+    mode: TransportMode,
+    out: SampleOut,
+    flags: Option<&mut [BxdfFlags]>,
+) {
     let n = wo[0].len();
     assert!(
         wo.iter().all(|s| s.len() == n)
@@ -82,7 +113,7 @@ pub fn sample_batch_at(
             && out.pdf.len() == n,
         "sample_batch: every slice must have the same length"
     );
-    dispatch(level, Sample { bsdf, wo, uc, u, mode, out });
+    dispatch(level, Sample { bsdf, wo, uc, u, mode, out, flags });
 }
 
 /// Which level and path `f_batch` takes for a BSDF.
@@ -217,13 +248,15 @@ struct Sample<'a> {
     u: [&'a [f32]; 2],
     mode: TransportMode,
     out: SampleOut<'a>,
+    flags: Option<&'a mut [BxdfFlags]>,
 }
 
 impl Kernel for Sample<'_> {
     type Output = ();
     #[inline(always)]
     fn run<T: Real>(self) {
-        let Sample { bsdf, wo, uc, u, mode, out } = self;
+        let Sample { bsdf, wo, uc, u, mode, out, mut flags } = self;
+        let kinds = bsdf.flags();
         let SampleOut { wi: [wx, wy, wz], weight: [r, g, b], pdf } = out;
         chunks!(T, wo[0].len(), |i, len| {
             let s: Sampled<T> = bsdf.sample::<T>(
@@ -240,6 +273,15 @@ impl Kernel for Sample<'_> {
             store(w.0[1], g, i, len);
             store(w.0[2], b, i, len);
             store(s.pdf, pdf, i, len);
+            if let Some(fl) = flags.as_deref_mut() {
+                for (j, f) in fl[i..i + len].iter_mut().enumerate() {
+                    *f = if s.valid.lane(j) {
+                        kinds.of_sample(s.specular.lane(j), s.transmission.lane(j))
+                    } else {
+                        BxdfFlags::empty()
+                    };
+                }
+            }
         });
     }
 }

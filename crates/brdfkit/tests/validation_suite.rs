@@ -3,7 +3,8 @@
 
 use brdfkit::bxdf::{BsdfSample, BxdfFlags, Reciprocity};
 use brdfkit::material::MaterialDesc;
-use brdfkit::validation::{CheckOptions, Scatter, Status, check_bsdf};
+use brdfkit::lanes::Level;
+use brdfkit::validation::{AtLevel, CheckOptions, Scatter, Status, check_bsdf};
 use brdfkit::{Bsdf, Rgb, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -166,6 +167,50 @@ fn every_configuration_passes_the_suite() {
         })
         .collect();
     eprintln!("{} configurations, {} chi-square tests", built.len(), opts.sidak_tests);
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// The same suite through the lane implementation at every SIMD level this CPU has: the code the
+/// batch path and the renderer run proves the same identities (to f32 rounding) as the f64 model.
+#[test]
+fn every_configuration_passes_the_suite_at_every_simd_level() {
+    let configs = configurations();
+    let built: Vec<(String, Bsdf)> =
+        configs.iter().map(|c| (c.clone(), MaterialDesc::from_json_str(c).and_then(|d| d.build()).unwrap())).collect();
+    let levels = Level::available_levels();
+    let missing: Vec<&str> = [Level::Avx512, Level::Avx2, Level::Sse2, Level::Neon]
+        .into_iter()
+        .filter(|l| !levels.contains(l))
+        .map(|l| l.name())
+        .collect();
+    eprintln!(
+        "SIMD levels checked: {}; not on this CPU, NOT checked: {}",
+        levels.iter().map(|l| l.name()).collect::<Vec<_>>().join(", "),
+        if missing.is_empty() { "none".to_string() } else { missing.join(", ") }
+    );
+    assert!(levels.contains(&Level::Scalar) && levels.len() >= 2, "no SIMD level to check: {levels:?}");
+    let mut opts = CheckOptions {
+        chi2_samples: 100_000,
+        chi2_theta_o: vec![40.0, 80.0],
+        energy_samples: 10_000,
+        energy_theta_o: vec![0.0, 60.0, 85.0],
+        pairs: 200,
+        ..CheckOptions::default()
+    };
+    let work: Vec<(Level, &(String, Bsdf))> =
+        levels.iter().filter(|&&l| l != Level::Scalar).flat_map(|&l| built.iter().map(move |b| (l, b))).collect();
+    opts.sidak_tests = work.iter().map(|(_, (_, b))| opts.chi2_tests_for(b)).sum();
+    let failures: Vec<String> = work
+        .par_iter()
+        .flat_map(|&(level, (c, b))| {
+            let r = check_bsdf(&AtLevel { bsdf: b, level }, &opts);
+            r.results
+                .into_iter()
+                .filter(|x| x.status == Status::Fail)
+                .map(|x| format!("{level}: {c}\n    {}: {}", x.name, x.detail))
+                .collect::<Vec<_>>()
+        })
+        .collect();
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
 

@@ -14,10 +14,20 @@ pub struct Args {
     /// Print the built-in templates of `brdfkit fit` instead
     #[arg(long, conflicts_with = "examples")]
     templates: bool,
+    /// Print the built-in named materials (accepted wherever a MATERIAL is) instead: one line
+    /// each, the name then its description
+    #[arg(long, conflicts_with_all = ["examples", "templates"])]
+    materials: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let mut out = common::stdout();
+    if a.materials {
+        for (name, json) in brdfkit::catalog::GALLERY {
+            writeln!(out, "{name} {json}")?;
+        }
+        return common::flush(out);
+    }
     if a.templates {
         writeln!(
             out,

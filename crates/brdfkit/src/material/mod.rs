@@ -239,8 +239,9 @@ impl LoadedMaterial {
     }
 }
 
-/// Load a material from a command-line argument: inline JSON (starting with `{`), or the path
-/// of a `.json` or `.toml` file.
+/// Load a material from a command-line argument: inline JSON (starting with `{`), the name of a
+/// built-in material (`catalog::GALLERY`: `ggx-gold`, `glass`, ...), or the path of a `.json` or
+/// `.toml` file (a file of a built-in name in the working folder takes precedence).
 pub fn load_material(arg: &str) -> Result<LoadedMaterial, DescError> {
     let t = arg.trim_start();
     if t.starts_with('{') {
@@ -248,7 +249,19 @@ pub fn load_material(arg: &str) -> Result<LoadedMaterial, DescError> {
             .map_err(|e| DescError { path: e.path, message: format!("{} (in inline JSON)", e.message) })?;
         return Ok(LoadedMaterial { desc, base: None, source: "inline JSON".into() });
     }
+    if let Some(json) = crate::catalog::gallery_material(arg) {
+        if !Path::new(arg).exists() {
+            let desc = MaterialDesc::from_json_str(json)?;
+            return Ok(LoadedMaterial { desc, base: None, source: format!("built-in material '{arg}'") });
+        }
+    }
     let path = Path::new(arg);
+    if path.extension().is_none() && !path.exists() {
+        return Err(err(
+            "",
+            format!("unknown material '{arg}': not a built-in name (brdfkit list --materials) nor a file"),
+        ));
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| err("", format!("cannot read material file '{}': {}", path.display(), io_reason(&e))))?;
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
@@ -259,7 +272,7 @@ pub fn load_material(arg: &str) -> Result<LoadedMaterial, DescError> {
             return Err(err(
                 "",
                 format!(
-                    "material file '{}' must end in .json or .toml (or pass inline JSON starting with '{{')",
+                    "material file '{}' must end in .json or .toml (or pass inline JSON starting with '{{', or a built-in name: brdfkit list --materials)",
                     path.display()
                 ),
             ));

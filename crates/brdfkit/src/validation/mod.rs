@@ -3,6 +3,8 @@
 //! and finiteness for any input.
 
 pub mod integrate;
+mod lanes;
+pub use lanes::AtLevel;
 
 use crate::bsdf::Bsdf;
 use crate::bxdf::{BsdfSample, BxdfFlags, Reciprocity, TransportMode};
@@ -79,6 +81,11 @@ pub trait Scatter: Sync {
     fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample>;
     fn rho_hd(&self, wo: Vec3, mode: TransportMode) -> Rgb;
     fn reciprocity(&self) -> Reciprocity;
+    /// The relative error the exact identities (reciprocity, the adjoint, sample_f against f and
+    /// pdf) may show: rounding of the number type the model is evaluated in.
+    fn tolerance(&self) -> f64 {
+        1e-6
+    }
 }
 
 impl Scatter for Bsdf {
@@ -232,7 +239,7 @@ pub fn check_finite(bsdf: &dyn Scatter, opts: &CheckOptions) -> CheckResult {
                     for &u1 in &us[..4] {
                         evaluated += 1;
                         if let Some(s) = bsdf.sample_f(wo, uc, Vec2::new(u0, u1), mode) {
-                            let unit = (s.wi.length() - 1.0).abs() < 1e-9;
+                            let unit = (s.wi.length() - 1.0).abs() < 1e-2 * bsdf.tolerance();
                             if !(rgb_ok(s.f) && s.pdf.is_finite() && s.pdf > 0.0 && unit) {
                                 bad.push(format!(
                                     "sample_f({wo}, {uc}, ({u0}, {u1})) = wi {}, f {}, pdf {}",
@@ -351,8 +358,7 @@ pub fn check_reciprocity(bsdf: &dyn Scatter, opts: &CheckOptions) -> CheckResult
         }
     }
     let form = if eta != 1.0 { "f(wo,wi)/f(wi,wo) = (eta_o/eta_i)^2" } else { "f(wo,wi) = f(wi,wo)" };
-    let tol = 1e-6;
-    if worst <= tol {
+    if worst <= bsdf.tolerance() {
         CheckResult {
             name: "reciprocity",
             status: Status::Pass,
@@ -385,7 +391,7 @@ pub fn check_adjoint(bsdf: &dyn Scatter, opts: &CheckOptions) -> CheckResult {
             at = format!("wo {wo}, wi {wi}: {a} vs {b}");
         }
     }
-    if worst <= 1e-6 {
+    if worst <= bsdf.tolerance() {
         CheckResult {
             name: "adjoint",
             status: Status::Pass,
@@ -511,7 +517,7 @@ pub fn check_sampling_consistency(bsdf: &dyn Scatter, opts: &CheckOptions) -> Ch
             detail: format!("delta lobes only ({specular} specular samples)"),
         };
     }
-    if worst <= 1e-6 {
+    if worst <= bsdf.tolerance() {
         CheckResult {
             name: "sample-consistency",
             status: Status::Pass,
