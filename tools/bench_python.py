@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""Throughput of `Material.eval` on 10 M pairs from numpy against `brdfkit bench` on the same
+material, in the same run (a benchmark, not a test).
+
+    python tools/bench_python.py [--n 10000000] [--reps 7] [--material JSON] [--bin target/release/brdfkit]
+
+Both sides: pairs uniform on the upper hemisphere, float32, all cores, median of `reps` timed
+passes after one warm-up. The Python side hands (N, 3) C-contiguous float32 arrays to
+`m.eval` and gets an (N, 3) float32 array back (the conversion to the batch path's
+structure-of-arrays buffers included); `brdfkit bench` times `f_batch` on arrays already in
+structure-of-arrays form.
+"""
+
+import argparse
+import json
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+import brdfkit
+
+GGX = {"type": "microfacet", "distribution": {"type": "ggx", "alpha": 0.2}, "fresnel": {"type": "conductor", "material": "Au"}}
+
+
+def hemisphere(rng, n):
+    u1, u2 = rng.random(n), rng.random(n)
+    z = u1
+    r = np.sqrt(np.maximum(0.0, 1.0 - z * z))
+    phi = 2 * np.pi * u2
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1).astype(np.float32)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=10_000_000)
+    ap.add_argument("--reps", type=int, default=7)
+    ap.add_argument("--material", default=json.dumps(GGX))
+    ap.add_argument("--bin", default=str(Path(__file__).resolve().parents[1] / "target" / "release" / "brdfkit"))
+    ap.add_argument("--op", default="f", choices=["f", "pdf"])
+    a = ap.parse_args()
+
+    out = subprocess.run(
+        [a.bin, "bench", a.material, "--n", str(a.n), "--reps", str(a.reps), "--op", a.op],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    fields = dict(line.split(": ", 1) for line in out.strip().splitlines())
+    rust = float(fields["evals_per_second"])
+
+    m = brdfkit.Material(json.loads(a.material))
+    rng = np.random.default_rng(7)
+    wo, wi = hemisphere(rng, a.n), hemisphere(rng, a.n)
+    op = m.eval if a.op == "f" else m.pdf
+    op(wo, wi)  # warm-up
+    rates = []
+    for _ in range(a.reps):
+        t = time.perf_counter()
+        f = op(wo, wi)
+        rates.append(a.n / (time.perf_counter() - t))
+    py = float(np.median(rates))
+    print(f"material: {a.material}")
+    print(f"op: {a.op}   pairs: {a.n}   repetitions: {a.reps}")
+    print(f"simd: {fields['simd']}   threads: {fields['threads']}   path: {fields['path']}")
+    print(f"brdfkit bench: {rust:.4e} evals/s (median)")
+    print(f"python m.{'eval' if a.op == 'f' else 'pdf'}: {py:.4e} evals/s (median; best {max(rates):.4e})   checksum {float(np.sum(f, dtype=np.float64)):.6e}")
+    print(f"ratio python / bench: {py / rust:.3f}")
+
+
+if __name__ == "__main__":
+    main()
