@@ -52,19 +52,29 @@ def main():
     rng = np.random.default_rng(7)
     wo, wi = hemisphere(rng, a.n), hemisphere(rng, a.n)
     op = m.eval if a.op == "f" else m.pdf
-    op(wo, wi)  # warm-up
-    rates = []
-    for _ in range(a.reps):
-        t = time.perf_counter()
-        f = op(wo, wi)
-        rates.append(a.n / (time.perf_counter() - t))
-    py = float(np.median(rates))
+
+    def timed(**kw):
+        op(wo, wi, **kw)  # warm-up
+        rates = []
+        for _ in range(a.reps):
+            t = time.perf_counter()
+            f = op(wo, wi, **kw)
+            rates.append(a.n / (time.perf_counter() - t))
+        return float(np.median(rates)), max(rates), f
+
+    # A new output array each call (what `f = m.eval(wo, wi)` does), and a preallocated one
+    # (`out=`), as `brdfkit bench` reuses its output buffers.
+    py, best, f = timed()
+    buf = np.empty((a.n, 3) if a.op == "f" else (a.n,), dtype=np.float32)
+    py_out, best_out, _ = timed(out=buf)
     print(f"material: {a.material}")
     print(f"op: {a.op}   pairs: {a.n}   repetitions: {a.reps}")
     print(f"simd: {fields['simd']}   threads: {fields['threads']}   path: {fields['path']}")
     print(f"brdfkit bench: {rust:.4e} evals/s (median)")
-    print(f"python m.{'eval' if a.op == 'f' else 'pdf'}: {py:.4e} evals/s (median; best {max(rates):.4e})   checksum {float(np.sum(f, dtype=np.float64)):.6e}")
-    print(f"ratio python / bench: {py / rust:.3f}")
+    name = "eval" if a.op == "f" else "pdf"
+    print(f"python m.{name}(wo, wi): {py:.4e} evals/s (median; best {best:.4e})   ratio to bench {py / rust:.3f}")
+    print(f"python m.{name}(wo, wi, out=buf): {py_out:.4e} evals/s (median; best {best_out:.4e})   ratio to bench {py_out / rust:.3f}")
+    print(f"checksum {float(np.sum(f, dtype=np.float64)):.6e}")
 
 
 if __name__ == "__main__":

@@ -48,17 +48,26 @@ MITSUBA_DICT = {
 }
 
 
-def mitsuba_f(wo, wi):
-    """f = eval / |cos theta_i| for rows of wo, wi (float64 arrays (N, 3))."""
+def pick_variant():
+    """llvm_ad_rgb (vectorised) where LLVM loads, else scalar_rgb."""
     try:
         mi.set_variant("llvm_ad_rgb")
+        mi.load_dict(MITSUBA_DICT)
+        return True
+    except Exception:
+        mi.set_variant("scalar_rgb")
+        return False
+
+
+def mitsuba_f(wo, wi):
+    """f = eval / |cos theta_i| for rows of wo, wi (float64 arrays (N, 3))."""
+    if mi.variant() == "llvm_ad_rgb":
         bsdf = mi.load_dict(MITSUBA_DICT)
         si = mi.SurfaceInteraction3f()
         si.wi = mi.Vector3f(*[wo[:, j].astype(np.float32) for j in range(3)])
         v = bsdf.eval(mi.BSDFContext(), si, mi.Vector3f(*[wi[:, j].astype(np.float32) for j in range(3)]))
         f = np.stack([np.array(v[c]) for c in range(3)], axis=1).astype(np.float64)
-    except Exception:  # no LLVM: the scalar variant, one pair at a time
-        mi.set_variant("scalar_rgb")
+    else:  # no LLVM: the scalar variant, one pair at a time
         bsdf = mi.load_dict(MITSUBA_DICT)
         f = np.zeros((len(wo), 3))
         si = mi.SurfaceInteraction3f()
@@ -100,6 +109,7 @@ def main():
     ap.add_argument("--out", default="compare_mitsuba.svg")
     a = ap.parse_args()
     m = brdfkit.Material(BRDFKIT_DESC)
+    vectorised = pick_variant()
 
     # Random pairs on the hemisphere.
     rng = np.random.default_rng(1)
@@ -108,7 +118,8 @@ def main():
         v /= np.linalg.norm(v, axis=1, keepdims=True)
         v[:, 2] = np.abs(v[:, 2])
         return v
-    wo, wi = hemi(100_000), hemi(100_000)
+    n = 100_000 if vectorised else 5_000
+    wo, wi = hemi(n), hemi(n)
     fb, fm = m.eval(wo, wi), mitsuba_f(wo, wi)
     ok = fb > 1e-4
     rel = np.abs(fb[ok] - fm[ok]) / fb[ok]
