@@ -7,11 +7,18 @@
 
 use crate::FitError;
 use crate::data::SampleSet;
+use brdfkit::batch::f_batch_at;
+use brdfkit::lanes::Level;
 use brdfkit::material::MaterialDesc;
 use brdfkit::{Bsdf, TransportMode};
 use rayon::prelude::*;
 use serde_json::Value;
 use std::path::Path;
+
+/// The fitter evaluates in f64 (the scalar level): f32 lanes err by about 1e-5 of a bright
+/// specular peak, which biases a faint diffuse component beside a conductor by far more than the
+/// table's own quantisation.
+const PRECISION: Level = Level::Scalar;
 
 /// Pairs handed to one task.
 const CHUNK: usize = 4096;
@@ -81,14 +88,14 @@ impl Evaluator {
                 if let [(w, bsdf)] = self.parts.as_slice()
                     && *w == [1.0; 3]
                 {
-                    bsdf.f_batch(wo, wi, TransportMode::Radiance, [r, g, b]);
+                    f_batch_at(bsdf, PRECISION, wo, wi, TransportMode::Radiance, [r, g, b]);
                     return;
                 }
                 let m = r.len();
                 let mut t = [vec![0f32; m], vec![0f32; m], vec![0f32; m]];
                 for (w, bsdf) in &self.parts {
                     let [tr, tg, tb] = &mut t;
-                    bsdf.f_batch(wo, wi, TransportMode::Radiance, [tr, tg, tb]);
+                    f_batch_at(bsdf, PRECISION, wo, wi, TransportMode::Radiance, [tr, tg, tb]);
                     for k in 0..m {
                         r[k] += w[0] * tr[k];
                         g[k] += w[1] * tg[k];
