@@ -240,9 +240,9 @@ pub fn catalogue_doc(model: &str, field: &str) -> Option<&'static str> {
     let m = MODELS.iter().find(|m| m.name == model)?;
     m.params
         .iter()
-        .find(|(k, _)| k.split(',').any(|p| p.trim() == field))
-        .or_else(|| m.params.iter().find(|(k, d)| k.contains(&format!("{field}_")) && d.contains(field)))
-        .map(|(_, d)| *d)
+        .find(|p| p.name.split(',').any(|n| n.trim() == field))
+        .or_else(|| m.params.iter().find(|p| p.name.contains(&format!("{field}_")) && p.doc.contains(field)))
+        .map(|p| p.doc)
 }
 
 fn fields_json(fields: &[Field], model: Option<&str>) -> Value {
