@@ -1,0 +1,183 @@
+//! Reading and writing MERL `.binary` files.
+
+use super::{BINS, Bin, CHANNELS, FILE_BYTES, MISSING, MerlTable, PHI_D_RES, THETA_D_RES, THETA_H_RES};
+use crate::measured::{MeasuredError, write_atomically};
+use std::path::Path;
+
+impl MerlTable {
+    /// Parse a `.binary` file's bytes; `name` names it in errors.
+    pub fn from_bytes(bytes: &[u8], name: &str) -> Result<MerlTable, MeasuredError> {
+        let n = check_header(bytes.get(..12.min(bytes.len())).unwrap_or(&[]), bytes.len() as u64, name)?;
+        let body = &bytes[12..];
+        let mut values = vec![[0f32; 3]; n];
+        for (c, block) in body.chunks_exact(8 * n).enumerate().take(3) {
+            for (k, (slot, raw)) in values.iter_mut().zip(block.chunks_exact(8)).enumerate() {
+                slot[c] = convert(raw, c, k, name)?;
+            }
+        }
+        Ok(MerlTable { values })
+    }
+
+    /// Read a `.binary` file.
+    pub fn read(path: &Path) -> Result<MerlTable, MeasuredError> {
+        use std::io::Read;
+        let name = path.display().to_string();
+        let mut f = std::fs::File::open(path).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+        let meta = f.metadata().map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+        if meta.is_dir() {
+            return Err(MeasuredError::new(name, "is a folder, not a MERL table"));
+        }
+        let mut header = [0u8; 12];
+        let mut got = 0;
+        while got < 12 {
+            match f.read(&mut header[got..]) {
+                Ok(0) => break,
+                Ok(k) => got += k,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(MeasuredError::io(path, "cannot read", &e)),
+            }
+        }
+        let n = check_header(&header[..got], meta.len(), &name)?;
+        // The file's size is now known to be exactly the table's.
+        let mut body = Vec::with_capacity(24 * n);
+        (&mut f)
+            .take(24 * n as u64 + 1)
+            .read_to_end(&mut body)
+            .map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+        if body.len() != 24 * n {
+            return Err(MeasuredError::new(
+                name,
+                format!("the file changed while being read ({} bytes of table data, {} expected)", body.len(), 24 * n),
+            ));
+        }
+        let mut values = vec![[0f32; 3]; n];
+        for (c, block) in body.chunks_exact(8 * n).enumerate() {
+            for (k, (slot, raw)) in values.iter_mut().zip(block.chunks_exact(8)).enumerate() {
+                slot[c] = convert(raw, c, k, &name)?;
+            }
+        }
+        Ok(MerlTable { values })
+    }
+
+    /// The `.binary` encoding of the table.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(FILE_BYTES as usize);
+        self.encode(&mut out).expect("writing to memory cannot fail");
+        out
+    }
+
+    fn encode(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        for d in [THETA_H_RES, THETA_D_RES, PHI_D_RES] {
+            w.write_all(&(d as i32).to_le_bytes())?;
+        }
+        let mut buf = Vec::with_capacity(8 * 4096);
+        for c in 0..3 {
+            for chunk in self.values.chunks(4096) {
+                buf.clear();
+                for v in chunk {
+                    let x = if v[c] < 0.0 { -1.0 } else { v[c] as f64 };
+                    buf.extend_from_slice(&x.to_le_bytes());
+                }
+                w.write_all(&buf)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Write a `.binary` file (through a temporary file renamed into place).
+    pub fn write(&self, path: &Path) -> Result<(), MeasuredError> {
+        write_atomically(path, |w| self.encode(w))
+    }
+}
+
+/// Validate the header (`header` holds up to its first 12 bytes) against the file's size;
+/// returns the number of bins.
+fn check_header(header: &[u8], file_len: u64, name: &str) -> Result<usize, MeasuredError> {
+    let bad = |p: String| MeasuredError::new(name, p);
+    if header.len() < 12 {
+        return Err(bad(format!(
+            "truncated: {file_len} bytes, shorter than the 12-byte header of three int32 dimensions"
+        )));
+    }
+    let d: Vec<i32> = header.chunks_exact(4).map(|b| i32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    if let Some(k) = d.iter().position(|&x| x <= 0) {
+        return Err(bad(format!(
+            "dimension {} is {} (dimensions {} x {} x {}; a MERL table has 90 x 90 x 180)",
+            k + 1,
+            d[k],
+            d[0],
+            d[1],
+            d[2]
+        )));
+    }
+    let n = (d[0] as u64).checked_mul(d[1] as u64).and_then(|x| x.checked_mul(d[2] as u64));
+    let bytes = n.and_then(|n| n.checked_mul(24)).and_then(|b| b.checked_add(12));
+    let Some(bytes) = bytes else {
+        return Err(bad(format!(
+            "dimensions {} x {} x {} overflow: their product times 24 bytes does not fit in 64 bits",
+            d[0], d[1], d[2]
+        )));
+    };
+    if (d[0] as usize, d[1] as usize, d[2] as usize) != (THETA_H_RES, THETA_D_RES, PHI_D_RES) {
+        return Err(bad(format!(
+            "dimensions {} x {} x {} ({bytes} bytes of data); a MERL table has 90 x 90 x 180",
+            d[0], d[1], d[2]
+        )));
+    }
+    if file_len < FILE_BYTES {
+        return Err(bad(format!("truncated: {file_len} bytes, a 90 x 90 x 180 table needs {FILE_BYTES}")));
+    }
+    if file_len > FILE_BYTES {
+        return Err(bad(format!(
+            "oversized: {file_len} bytes, a 90 x 90 x 180 table has {FILE_BYTES} ({} trailing bytes)",
+            file_len - FILE_BYTES
+        )));
+    }
+    Ok(BINS)
+}
+
+#[inline]
+fn convert(raw: &[u8], channel: usize, k: usize, name: &str) -> Result<f32, MeasuredError> {
+    let v = f64::from_le_bytes([raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]]);
+    if v.is_finite() && v.abs() <= f32::MAX as f64 {
+        return Ok(if v < 0.0 { MISSING } else { v as f32 });
+    }
+    let b = Bin::from_index(k);
+    let what = if v.is_nan() {
+        "NaN".to_string()
+    } else if v.is_infinite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}, beyond the range of f32")
+    };
+    Err(MeasuredError::new(
+        name,
+        format!(
+            "{} value #{k} (theta_h bin {}, theta_d bin {}, phi_d bin {}) is {what}",
+            CHANNELS[channel], b.theta_h, b.theta_d, b.phi_d
+        ),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headers_are_checked() {
+        let mut bytes = Vec::new();
+        for d in [90i32, 90, 180] {
+            bytes.extend_from_slice(&d.to_le_bytes());
+        }
+        let e = MerlTable::from_bytes(&bytes, "x.binary").unwrap_err();
+        assert!(e.problem.contains("truncated"), "{e}");
+        let e = MerlTable::from_bytes(&bytes[..7], "x.binary").unwrap_err();
+        assert!(e.problem.contains("header"), "{e}");
+        let mut big = Vec::new();
+        for d in [i32::MAX, i32::MAX, i32::MAX] {
+            big.extend_from_slice(&d.to_le_bytes());
+        }
+        let e = MerlTable::from_bytes(&big, "x.binary").unwrap_err();
+        assert!(e.problem.contains("overflow"), "{e}");
+    }
+}
