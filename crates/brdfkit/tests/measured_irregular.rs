@@ -171,6 +171,54 @@ fn cornell_materials_pass_the_validation_suite() {
     }
 }
 
+/// Importance sampling through the tabulated proxy: the chi-square test of the sampled directions
+/// against the pdf passes at several outgoing angles for every file (with the same significance
+/// correction as the suite), and the sampling reduces the variance of the albedo estimator
+/// against cosine sampling on the glossy acrylic.
+#[test]
+fn cornell_importance_sampling_matches_its_pdf_and_beats_cosine_sampling() {
+    use brdfkit::validation::{chi2_test, sidak};
+    let mut opts = CheckOptions { chi2_samples: 1_000_000, ..Default::default() };
+    opts.chi2_theta_o = vec![5.0, 30.0, 60.0, 80.0];
+    let alpha = sidak(opts.significance, 3 * opts.chi2_theta_o.len());
+    for name in FILES {
+        let b = bsdf(&load(name));
+        for (k, &t) in opts.chi2_theta_o.iter().enumerate() {
+            let wo = spherical_direction(t.to_radians(), 0.7);
+            let o = chi2_test(&b, wo, &opts, 11 + k as u64);
+            eprintln!("{name}: theta_o {t}: chi-square p-value {:.3e} (alpha {alpha:.2e}): {o:?}", o.p_value);
+            assert!(o.p_value > alpha, "{name} theta_o {t}: p-value {} ({o:?})", o.p_value);
+        }
+    }
+    let b = bsdf(&load("acryl_blue.brdf"));
+    let n = 200_000;
+    let mut ratios = Vec::new();
+    for t in [10.0f64, 40.0, 70.0] {
+        let wo = spherical_direction(t.to_radians(), 0.3);
+        let mut s = Sampler::new(5, 9);
+        let (mut a, mut a2, mut c, mut c2) = (0.0, 0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let w = b
+                .sample_f(wo, s.next_1d(), s.next_2d(), TransportMode::Radiance)
+                .map(|x| x.weight().average())
+                .unwrap_or(0.0);
+            a += w;
+            a2 += w * w;
+            let wi = brdfkit::sampling::sample_cosine_hemisphere(s.next_2d());
+            let v = b.f(wo, wi, TransportMode::Radiance).average() * std::f64::consts::PI;
+            c += v;
+            c2 += v * v;
+        }
+        let (ma, mc) = (a / n as f64, c / n as f64);
+        let (va, vc) = (a2 / n as f64 - ma * ma, c2 / n as f64 - mc * mc);
+        let se = ((va + vc) / n as f64).sqrt();
+        eprintln!("acryl_blue theta_o {t}: rho {ma:.4} (cosine {mc:.4}), variance proxy {va:.3e}, cosine {vc:.3e}, reduction {:.2}x", vc / va);
+        assert!((ma - mc).abs() < 5.0 * se, "theta_o {t}: {ma} vs {mc}");
+        ratios.push(vc / va);
+    }
+    assert!(ratios.iter().all(|&r| r > 1.0), "variance reductions {ratios:?}");
+}
+
 #[test]
 fn angle_csv_reads_the_same_data() {
     let d = load("garnet_red.brdf");

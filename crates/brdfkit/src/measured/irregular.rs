@@ -9,19 +9,28 @@
 //! than two are found or r2 exceeds 1.5, and averages their RGB values with weights
 //! exp(-100 d^2). Negative channels (out-of-gamut spectra) are kept through the average; only
 //! the result is clamped at zero. Where no sample is found, the nearest sample's value is used.
+//!
+//! Importance sampling: a proxy distribution is tabulated from the lookup on first use, the
+//! half-vector distribution MERL tables use ([`super::sampling::HalfVectorSampler`]: for 32
+//! outgoing polar angles, a piecewise-constant density over 90 x 32 half-vector cells with
+//! weights f cos(theta_i) / (dh / dwi), mixed with 10% cosine sampling); `pdf` is that
+//! distribution's density, so sample and pdf agree exactly. pbrt-v2 samples these materials with
+//! the cosine distribution only, which makes glossy measurements sparkle in renders.
+//!
+//! Batches: the kd-tree query runs lane by lane (over f32 lanes each lane's f32 directions are
+//! looked up in f64); the sampling distribution's density and inversion are lane kernels.
 
 use super::MeasuredError;
-use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode, per_lane};
-use crate::lanes::{C3, Real, V3};
-use crate::sampling::cosine_hemisphere_density;
+use super::sampling::HalfVectorSampler;
+use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode};
 use crate::geometry::{Vec2, Vec3};
-use crate::math::{FRAC_1_PI, PI};
-use crate::sampling::sample_cosine_hemisphere;
+use crate::lanes::{C3, Mask, Real, V3};
+use crate::math::PI;
 use crate::spectrum::Rgb;
 use crate::spectrum::sampled::SpectrumToRgb;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Starting squared search radius.
 pub const START_RADIUS2: f64 = 0.001;
@@ -176,14 +185,19 @@ impl IrregularSamples {
         let mut count = 0usize;
         while let Some((x, line)) = next("a record")? {
             count += 1;
-            if !x.is_finite() {
-                return Err(bad(format!("line {line}: value {x} is not finite")));
+            if rec.len() < 4 {
+                if !x.is_finite() {
+                    return Err(bad(format!("line {line}: angle {x} is not finite")));
+                }
+            } else {
+                super::check_value(x).map_err(|p| bad(format!("line {line}: spectral value: {p}")))?;
             }
             rec.push(x);
             if rec.len() == per {
                 let (ti, pi, to, po) = (rec[0], rec[1], rec[2], rec[3]);
                 check_angles(ti, to).map_err(|p| bad(format!("line {line}: {p}")))?;
                 let value = conv.to_rgb(&rec[4..]).map_err(|e| bad(format!("line {line}: {e}")))?;
+                check_rgb(value).map_err(|p| bad(format!("line {line}: the record's RGB value: {p}")))?;
                 samples.push(Sample {
                     wi: crate::geometry::spherical_direction(ti, pi),
                     wo: crate::geometry::spherical_direction(to, po),
@@ -242,9 +256,10 @@ impl IrregularSamples {
                     v.len()
                 )));
             }
-            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-                return Err(bad(format!("line {}: value {x} is not finite", i + 1)));
+            if let Some(x) = v[..4].iter().find(|x| !x.is_finite()) {
+                return Err(bad(format!("line {}: angle {x} is not finite", i + 1)));
             }
+            check_rgb(Rgb::new(v[4], v[5], v[6])).map_err(|p| bad(format!("line {}: {p}", i + 1)))?;
             check_angles(v[0], v[2]).map_err(|p| bad(format!("line {}: {p}", i + 1)))?;
             samples.push(Sample {
                 wi: crate::geometry::spherical_direction(v[0], v[1]),
@@ -265,6 +280,14 @@ impl IrregularSamples {
             .map_err(|e| MeasuredError::new(path.display().to_string(), format!("not UTF-8 text: {e}")))?;
         IrregularSamples::parse_angle_csv(text, &path.display().to_string())
     }
+}
+
+/// The validity rule ([`super::check_value`]) on each channel.
+fn check_rgb(v: Rgb) -> Result<(), String> {
+    for (c, name) in super::merl::CHANNELS.iter().enumerate() {
+        super::check_value(v[c]).map_err(|p| format!("{name}: {p}"))?;
+    }
+    Ok(())
 }
 
 fn check_angles(theta_i: f64, theta_o: f64) -> Result<(), String> {
@@ -290,11 +313,19 @@ fn numbers(text: &str) -> impl Iterator<Item = Result<(f64, usize), (String, usi
     })
 }
 
-/// A measured isotropic BRDF from scattered samples (pbrt-v2's `IrregIsotropicBRDF`), sampled
-/// with the cosine distribution.
-#[derive(Clone, Debug)]
+/// A measured isotropic BRDF from scattered samples (pbrt-v2's `IrregIsotropicBRDF`),
+/// importance sampled through a half-vector distribution tabulated from the data (see the
+/// module documentation).
+#[derive(Clone)]
 pub struct IrregularBxdf {
     data: Arc<IrregularSamples>,
+    sampler: Arc<OnceLock<HalfVectorSampler>>,
+}
+
+impl std::fmt::Debug for IrregularBxdf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "IrregularBxdf {{ {:?} }}", self.data)
+    }
 }
 
 impl PartialEq for IrregularBxdf {
@@ -303,48 +334,91 @@ impl PartialEq for IrregularBxdf {
     }
 }
 
+/// Most lanes of any level.
+const MAX_LANES: usize = 16;
+
 impl IrregularBxdf {
     pub fn new(data: Arc<IrregularSamples>) -> IrregularBxdf {
-        IrregularBxdf { data }
+        IrregularBxdf { data, sampler: Arc::new(OnceLock::new()) }
     }
     pub fn data(&self) -> &Arc<IrregularSamples> {
         &self.data
     }
-}
 
-impl IrregularBxdf {
+    /// The sampling distribution (the proxy), tabulated on first use.
+    pub fn sampler(&self) -> &HalfVectorSampler {
+        self.sampler.get_or_init(|| HalfVectorSampler::build(&|wo, wi| self.f_scalar(wo, wi)))
+    }
+
     fn f_scalar(&self, wo: Vec3, wi: Vec3) -> Rgb {
         if !(wo.z > 0.0 && wi.z > 0.0) {
             return Rgb::ZERO;
         }
         self.data.lookup(wo, wi)
     }
-    fn sample_scalar(&self, wo: Vec3, u: Vec2) -> Option<BsdfSample> {
+    fn pdf_scalar(&self, wo: Vec3, wi: Vec3) -> f64 {
+        if !(wo.z > 0.0 && wi.z > 0.0) {
+            return 0.0;
+        }
+        self.sampler().pdf(wo, wi)
+    }
+    fn sample_scalar(&self, wo: Vec3, uc: f64, u: Vec2) -> Option<BsdfSample> {
         if !(wo.z > 0.0) {
             return None;
         }
-        let wi = sample_cosine_hemisphere(u);
-        if !(wi.z > 0.0) {
-            return None;
+        let (wi, pdf) = self.sampler().sample(wo, uc, u)?;
+        Some(BsdfSample { wi, f: self.f_scalar(wo, wi), pdf, flags: BxdfFlags::GLOSSY_REFLECTION, eta: 1.0 })
+    }
+
+    /// f over f32 lanes: the kd-tree lookup lane by lane, in f64 on each lane's directions.
+    #[inline(always)]
+    fn eval_lanes<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> C3<T> {
+        let mut v = [[0f32; MAX_LANES]; 3];
+        for i in 0..T::LANES.min(MAX_LANES) {
+            let f = self.f_scalar(wo.lane(i), wi.lane(i));
+            for (c, slot) in v.iter_mut().enumerate() {
+                slot[i] = f[c] as f32;
+            }
         }
-        Some(BsdfSample { wi, f: self.f_scalar(wo, wi), pdf: wi.z * FRAC_1_PI, flags: BxdfFlags::GLOSSY_REFLECTION, eta: 1.0 })
+        C3([T::load(&v[0][..T::LANES]), T::load(&v[1][..T::LANES]), T::load(&v[2][..T::LANES])])
     }
 }
 
+/// Over f64 (one lane) the model is the f64 reference; over f32 lanes the density and sampling
+/// are lane kernels and the lookup runs lane by lane.
 impl Model for IrregularBxdf {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
     }
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
-        per_lane::eval(wo, wi, |o, i| self.f_scalar(o, i))
+        if T::LANES == 1 {
+            let v = self.f_scalar(wo.lane(0), wi.lane(0));
+            return C3([T::c(v[0]), T::c(v[1]), T::c(v[2])]);
+        }
+        self.eval_lanes(wo, wi)
     }
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
-        cosine_hemisphere_density(wi.z).keep(wo.z.gt(T::zero()))
+        if T::LANES == 1 {
+            return T::c(self.pdf_scalar(wo.lane(0), wi.lane(0)));
+        }
+        let above = wo.z.gt(T::zero()) & wi.z.gt(T::zero());
+        self.sampler().pdf_lanes(wo, wi).keep(above)
     }
     #[inline(always)]
     fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], _mode: TransportMode) -> Sampled<T> {
-        per_lane::sample(wo, uc, u, |o, _c, u| self.sample_scalar(o, u))
+        if T::LANES == 1 {
+            return super::merl::scalar_sampled(self.sample_scalar(
+                wo.lane(0),
+                uc.lane(0),
+                Vec2::new(u[0].lane(0), u[1].lane(0)),
+            ));
+        }
+        let (wi, pdf, ok) = self.sampler().sample_lanes(wo, uc, u);
+        let ok = ok & wo.z.gt(T::zero());
+        let no = T::Mask::splat(false);
+        let f = self.eval_lanes(wo, wi).keep(ok);
+        Sampled { wi, f, pdf, eta: T::one(), valid: ok, specular: no, transmission: no }.checked()
     }
 }

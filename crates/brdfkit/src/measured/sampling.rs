@@ -8,8 +8,15 @@
 //! wi is h's reflection of wo, so pdf(wi) = p(h) / (4 wo . h). A fraction `COSINE_FRACTION` of the
 //! samples is cosine-distributed, a one-sample mixture (Veach's balance heuristic) that keeps the
 //! density positive wherever the table has value.
+//!
+//! The same distribution serves MERL tables and irregular (Cornell) samples, whose proxy is
+//! tabulated from the kd-tree lookup (see `irregular`). [`HalfVectorSampler::sample`] and
+//! [`HalfVectorSampler::pdf`] are the f64 reference; [`HalfVectorSampler::sample_lanes`] and
+//! [`HalfVectorSampler::pdf_lanes`] are the same mapping over f32 lanes, with the tables read
+//! through `Real::gather` and the CDFs inverted by a branch-free binary search.
 
 use crate::geometry::{Vec2, Vec3};
+use crate::lanes::{Real, V3};
 use crate::math::{FRAC_1_PI, FRAC_PI_2, PI};
 use crate::sampling::sample_cosine_hemisphere;
 use crate::spectrum::Rgb;
@@ -43,6 +50,74 @@ pub struct HalfVectorSampler {
     tables: Vec<Option<CellDistribution>>,
     /// cos(theta_h) at the theta_h bin boundaries, decreasing.
     cos_bounds: [f64; THETA_H_BINS + 1],
+    /// f32 copies of the tables for the lane path.
+    lanes: LaneTables,
+}
+
+/// The distribution's tables in f32, flat, for [`Real::gather`]: per outgoing bin k, whether it
+/// has a distribution, its marginal CDF, its conditional CDFs and its cell densities.
+#[derive(Clone, Debug)]
+struct LaneTables {
+    /// 1 where outgoing bin k has a distribution, else 0 (`THETA_O_BINS`).
+    present: Vec<f32>,
+    /// `THETA_O_BINS * (THETA_H_BINS + 1)`.
+    marginal: Vec<f32>,
+    /// `THETA_O_BINS * THETA_H_BINS * (PHI_BINS + 1)`.
+    conditional: Vec<f32>,
+    /// `THETA_O_BINS * THETA_H_BINS * PHI_BINS`.
+    density: Vec<f32>,
+    /// `cos_bounds` (`THETA_H_BINS + 1`).
+    cos_bounds: Vec<f32>,
+}
+
+impl LaneTables {
+    fn new(tables: &[Option<CellDistribution>], cos_bounds: &[f64]) -> LaneTables {
+        let mut t = LaneTables {
+            present: Vec::with_capacity(THETA_O_BINS),
+            marginal: Vec::with_capacity(THETA_O_BINS * (THETA_H_BINS + 1)),
+            conditional: Vec::with_capacity(THETA_O_BINS * THETA_H_BINS * (PHI_BINS + 1)),
+            density: Vec::with_capacity(THETA_O_BINS * THETA_H_BINS * PHI_BINS),
+            cos_bounds: cos_bounds.iter().map(|&c| c as f32).collect(),
+        };
+        for d in tables {
+            match d {
+                Some(d) => {
+                    t.present.push(1.0);
+                    t.marginal.extend(d.marginal.iter().map(|&x| x as f32));
+                    t.conditional.extend(d.conditional.iter().map(|&x| x as f32));
+                    t.density.extend(d.density.iter().map(|&x| x as f32));
+                }
+                None => {
+                    t.present.push(0.0);
+                    t.marginal.extend((0..=THETA_H_BINS).map(|j| j as f32 / THETA_H_BINS as f32));
+                    t.conditional
+                        .extend((0..THETA_H_BINS).flat_map(|_| (0..=PHI_BINS).map(|j| j as f32 / PHI_BINS as f32)));
+                    t.density.extend(std::iter::repeat_n(0.0, THETA_H_BINS * PHI_BINS));
+                }
+            }
+        }
+        t
+    }
+}
+
+/// The bin of a CDF of `n` bins stored at `base` of `c` (n + 1 entries, c[0] = 0, c[n] = 1) that
+/// holds u in [0, 1): the largest k <= n - 1 with c[k] <= u (the first k with c[k + 1] > u, as
+/// [`sample_cdf`]), by binary search; and u rescaled within the bin.
+#[inline(always)]
+fn sample_cdf_lanes<T: Real>(c: &[f32], base: T, n: usize, u: T) -> (T, T) {
+    let mut k = T::zero();
+    let last = T::c((n - 1) as f64);
+    let mut step = (n - 1).next_power_of_two();
+    while step > 0 {
+        let cand = k + T::c(step as f64);
+        let ok = cand.le(last) & T::gather(c, base + cand).le(u);
+        k = T::select(ok, cand, k);
+        step >>= 1;
+    }
+    let lo = T::gather(c, base + k);
+    let hi = T::gather(c, base + k + T::one());
+    let t = ((u - lo) / (hi - lo)).clamp(T::zero(), T::c(1.0 - T::EPSILON));
+    (k, T::select(hi.gt(lo), t, T::c(0.5)))
 }
 
 const DPHI: f64 = 2.0 * PI / PHI_BINS as f64;
@@ -83,7 +158,7 @@ impl HalfVectorSampler {
             *c = (u * u * FRAC_PI_2).cos();
         }
         cos_bounds[THETA_H_BINS] = 0.0;
-        let tables = (0..THETA_O_BINS)
+        let tables: Vec<Option<CellDistribution>> = (0..THETA_O_BINS)
             .into_par_iter()
             .map(|k| {
                 let theta_o = (k as f64 + 0.5) / THETA_O_BINS as f64 * FRAC_PI_2;
@@ -134,7 +209,76 @@ impl HalfVectorSampler {
                 Some(CellDistribution { marginal, conditional, density })
             })
             .collect();
-        HalfVectorSampler { tables, cos_bounds }
+        let lanes = LaneTables::new(&tables, &cos_bounds);
+        HalfVectorSampler { tables, cos_bounds, lanes }
+    }
+
+    /// The outgoing bin of wo (unit, wo.z > 0) in lanes, as `table_of`.
+    #[inline(always)]
+    fn table_index_lanes<T: Real>(wo: V3<T>) -> T {
+        let theta_o = wo.z.acos();
+        (theta_o * T::c(THETA_O_BINS as f64 / FRAC_PI_2)).floor().clamp(T::zero(), T::c((THETA_O_BINS - 1) as f64))
+    }
+
+    /// Azimuth of wo in lanes, 0 along the normal.
+    #[inline(always)]
+    fn phi_o_lanes<T: Real>(wo: V3<T>) -> T {
+        let axis = wo.x.eq(T::zero()) & wo.y.eq(T::zero());
+        T::select(axis, T::zero(), wo.y.atan2(wo.x))
+    }
+
+    /// [`Self::pdf`] over lanes, for unit directions; lanes with wo.z or wi.z not above the
+    /// surface give what `pdf` gives for them (callers mask them).
+    #[inline(always)]
+    pub fn pdf_lanes<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let l = &self.lanes;
+        let cosine = wi.z.max(T::zero()) * T::c(FRAC_1_PI);
+        let k = Self::table_index_lanes(wo);
+        let present = T::gather(&l.present, k).gt(T::c(0.5));
+        let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
+        let woh = wo.dot(h);
+        let cell_ok = h.z.gt(T::zero()) & woh.gt(T::zero());
+        // theta_h bin: floor(90 sqrt(theta_h / (pi/2))), the bin whose cos bounds hold h.z.
+        let theta_h = h.z.acos();
+        let a = ((theta_h * T::c(1.0 / FRAC_PI_2)).safe_sqrt() * T::c(THETA_H_BINS as f64))
+            .floor()
+            .clamp(T::zero(), T::c((THETA_H_BINS - 1) as f64));
+        let axis = h.x.eq(T::zero()) & h.y.eq(T::zero());
+        let mut phi = T::select(axis, T::zero(), h.y.atan2(h.x)) - Self::phi_o_lanes(wo);
+        phi -= T::c(2.0 * PI) * (phi * T::c(0.5 / PI)).floor();
+        let b = (phi * T::c(1.0 / DPHI)).floor().clamp(T::zero(), T::c((PHI_BINS - 1) as f64));
+        let cell = (k * T::c(THETA_H_BINS as f64) + a) * T::c(PHI_BINS as f64) + b;
+        let ph = T::gather(&l.density, cell);
+        let mixed = T::c(COSINE_FRACTION).mul_add(cosine, T::c(1.0 - COSINE_FRACTION) * ph / (T::c(4.0) * woh));
+        let with_table = T::select(cell_ok, mixed, T::c(COSINE_FRACTION) * cosine);
+        T::select(present, with_table, cosine)
+    }
+
+    /// [`Self::sample`] over lanes: wi, its density, and the lanes with a sample. wo is unit;
+    /// lanes with wo.z <= 0 are to be masked by the caller.
+    #[inline(always)]
+    pub fn sample_lanes<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2]) -> (V3<T>, T, T::Mask) {
+        let l = &self.lanes;
+        let k = Self::table_index_lanes(wo);
+        let present = T::gather(&l.present, k).gt(T::c(0.5));
+        let cosine = uc.lt(T::c(COSINE_FRACTION)) | !present;
+        let (a, ua) = sample_cdf_lanes(&l.marginal, k * T::c((THETA_H_BINS + 1) as f64), THETA_H_BINS, u[0]);
+        let row = (k * T::c(THETA_H_BINS as f64) + a) * T::c((PHI_BINS + 1) as f64);
+        let (b, ub) = sample_cdf_lanes(&l.conditional, row, PHI_BINS, u[1]);
+        let c0 = T::gather(&l.cos_bounds, a);
+        let c1 = T::gather(&l.cos_bounds, a + T::one());
+        let ch = ua.mul_add(c1 - c0, c0);
+        let sh = (T::one() - ch * ch).safe_sqrt();
+        let phi = (b + ub).mul_add(T::c(DPHI), Self::phi_o_lanes(wo));
+        let (sp, cp) = phi.sin_cos();
+        let h = V3::new(sh * cp, sh * sp, ch);
+        let woh = wo.dot(h);
+        let reflected = (h.scale(T::c(2.0) * woh) - wo).normalize_or(V3::c(0.0, 0.0, 0.0));
+        let tabulated_ok = woh.gt(T::zero());
+        let wi = V3::select(cosine, crate::sampling::cosine_hemisphere(u), reflected);
+        let ok = (cosine | tabulated_ok) & wi.z.gt(T::zero());
+        let pdf = self.pdf_lanes(wo, wi);
+        (wi, pdf, ok & pdf.gt(T::zero()) & pdf.is_finite())
     }
 
     #[inline]

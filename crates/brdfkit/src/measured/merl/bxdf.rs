@@ -1,9 +1,9 @@
 //! The BxDF over a MERL table.
 
 use super::MerlTable;
-use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode, per_lane};
+use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode};
 use crate::geometry::{Vec2, Vec3};
-use crate::lanes::{C3, Real, V3};
+use crate::lanes::{C3, Mask, Real, V3};
 use crate::spectrum::Rgb;
 use std::sync::{Arc, OnceLock};
 
@@ -73,20 +73,65 @@ impl TableBxdf {
     }
 }
 
+impl TableBxdf {
+    /// f over lanes: the lane lookup ([`MerlTable::lookup_lanes`] or its interpolated form) for
+    /// pairs above the surface, 0 elsewhere and where the bin is missing.
+    #[inline(always)]
+    fn eval_lanes<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> C3<T> {
+        let above = wo.z.gt(T::zero()) & wi.z.gt(T::zero());
+        let v = if self.interpolate { self.table.lookup_interpolated_lanes(wi, wo) } else { self.table.lookup_lanes(wi, wo) };
+        v.keep(above)
+    }
+}
+
+/// Over f64 (one lane) the model is the exact reference: MERL's bin for every input
+/// ([`super::bin_of`]) and the f64 sampler. Over f32 lanes, the lookup, the density and sampling
+/// are lane kernels (indices computed in lanes, tables read with `Real::gather`).
 impl Model for TableBxdf {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::DIFFUSE
     }
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
-        per_lane::eval(wo, wi, |o, i| TableBxdf::eval(self, o, i))
+        if T::LANES == 1 {
+            let v = TableBxdf::eval(self, wo.lane(0), wi.lane(0));
+            return C3([T::c(v[0]), T::c(v[1]), T::c(v[2])]);
+        }
+        self.eval_lanes(wo, wi)
     }
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
-        per_lane::density(wo, wi, |o, i| self.pdf_scalar(o, i))
+        if T::LANES == 1 {
+            return T::c(self.pdf_scalar(wo.lane(0), wi.lane(0)));
+        }
+        let above = wo.z.gt(T::zero()) & wi.z.gt(T::zero());
+        self.sampler().pdf_lanes(wo, wi).keep(above)
     }
     #[inline(always)]
     fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], _mode: TransportMode) -> Sampled<T> {
-        per_lane::sample(wo, uc, u, |o, c, u| self.sample_scalar(o, c, u))
+        if T::LANES == 1 {
+            return scalar_sampled(self.sample_scalar(wo.lane(0), uc.lane(0), Vec2::new(u[0].lane(0), u[1].lane(0))));
+        }
+        let (wi, pdf, ok) = self.sampler().sample_lanes(wo, uc, u);
+        let ok = ok & wo.z.gt(T::zero());
+        let no = T::Mask::splat(false);
+        Sampled { wi, f: self.eval_lanes(wo, wi), pdf, eta: T::one(), valid: ok, specular: no, transmission: no }.checked()
     }
+}
+
+/// A one-lane [`Sampled`] from an f64 sample of a measured (reflection, non-delta) model.
+#[inline(always)]
+pub(crate) fn scalar_sampled<T: Real>(s: Option<BsdfSample>) -> Sampled<T> {
+    let Some(s) = s else { return Sampled::none() };
+    let no = T::Mask::splat(false);
+    Sampled {
+        wi: V3::new(T::c(s.wi.x), T::c(s.wi.y), T::c(s.wi.z)),
+        f: C3([T::c(s.f[0]), T::c(s.f[1]), T::c(s.f[2])]),
+        pdf: T::c(s.pdf),
+        eta: T::one(),
+        valid: T::Mask::splat(true),
+        specular: no,
+        transmission: no,
+    }
+    .checked()
 }

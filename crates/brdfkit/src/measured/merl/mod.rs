@@ -40,12 +40,13 @@ mod reference;
 mod table;
 
 pub use bxdf::TableBxdf;
+pub(crate) use bxdf::scalar_sampled;
 pub use exact::{bin_of, bin_of_angles};
 pub use reference::{
     reference_bin, reference_bin_angles, reference_direction, reference_half_diff, reference_phi_d_index,
     reference_theta_d_index, reference_theta_h_index,
 };
-pub use table::{MerlTable, half_diff};
+pub use table::{MerlTable, half_diff, half_diff_lanes};
 
 use crate::geometry::Vec3;
 use crate::math::{FRAC_PI_2, PI};

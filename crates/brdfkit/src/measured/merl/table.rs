@@ -3,6 +3,7 @@
 
 use super::{BINS, Bin, MISSING, PHI_D_RES, SCALE, THETA_D_RES, THETA_H_RES, bin_of, bin_of_angles};
 use crate::geometry::Vec3;
+use crate::lanes::{C3, Real, V3};
 use crate::math::{FRAC_PI_2, PI};
 use crate::spectrum::Rgb;
 
@@ -25,6 +26,28 @@ pub fn half_diff(wi: Vec3, wo: Vec3) -> (f64, f64, f64) {
     if phi_d >= PI {
         phi_d -= PI;
     }
+    (theta_h, theta_d, phi_d)
+}
+
+/// [`half_diff`] over lanes: the same formulas with the lane type's atan2 (f32 lanes: within a
+/// few ulps, so that a direction within rounding of a bin boundary may fall in the neighbouring
+/// bin).
+#[inline(always)]
+pub fn half_diff_lanes<T: Real>(wi: V3<T>, wo: V3<T>) -> (T, T, T) {
+    let h = (wi + wo).normalize_or(V3::c(0.0, 0.0, 1.0));
+    let r = (h.x * h.x + h.y * h.y).sqrt();
+    let theta_h = r.atan2(h.z);
+    let off_axis = r.gt(T::zero());
+    let c = T::select(off_axis, h.x / r, T::one());
+    let s = T::select(off_axis, h.y / r, T::zero());
+    let tx = wi.x.mul_add(c, wi.y * s);
+    let dy = wi.y.mul_add(c, -(wi.x * s));
+    let dx = tx.mul_add(h.z, -(wi.z * r));
+    let dz = tx.mul_add(r, wi.z * h.z);
+    let theta_d = (dx * dx + dy * dy).sqrt().atan2(dz);
+    let mut phi_d = dy.atan2(dx);
+    phi_d += T::c(PI).keep(phi_d.lt(T::zero()));
+    phi_d -= T::c(PI).keep(phi_d.ge(T::c(PI)));
     (theta_h, theta_d, phi_d)
 }
 
@@ -146,6 +169,63 @@ impl MerlTable {
         }
     }
 
+    /// The BRDF value of the bins at flat bin indices `idx` (integer-valued lanes), and the
+    /// lanes where no channel is missing.
+    #[inline(always)]
+    fn gather_bins<T: Real>(&self, idx: T) -> (C3<T>, T::Mask) {
+        let flat = self.values.as_flattened();
+        let i = idx * T::c(3.0);
+        let r = T::gather(flat, i);
+        let g = T::gather(flat, i + T::one());
+        let b = T::gather(flat, i + T::c(2.0));
+        let ok = r.ge(T::zero()) & g.ge(T::zero()) & b.ge(T::zero());
+        (C3([r * T::c(SCALE[0]), g * T::c(SCALE[1]), b * T::c(SCALE[2])]), ok)
+    }
+
+    /// [`Self::lookup`] over lanes, 0 where the bin is missing: the bins of [`half_diff_lanes`]
+    /// (MERL's mapping: square root in theta_h, linear in theta_d and phi_d, clamped), the three
+    /// channels read with `Real::gather`. Over f32 lanes a pair within rounding of a bin boundary
+    /// may read the neighbouring bin; [`Self::lookup`] is the exact reference.
+    #[inline(always)]
+    pub fn lookup_lanes<T: Real>(&self, wi: V3<T>, wo: V3<T>) -> C3<T> {
+        let (th, td, pd) = half_diff_lanes(wi, wo);
+        let ih = ((th * T::c(1.0 / FRAC_PI_2)).safe_sqrt() * T::c(THETA_H_RES as f64))
+            .floor()
+            .clamp(T::zero(), T::c((THETA_H_RES - 1) as f64));
+        let id = (td * T::c(THETA_D_RES as f64 / FRAC_PI_2)).floor().clamp(T::zero(), T::c((THETA_D_RES - 1) as f64));
+        let ip = (pd * T::c(PHI_D_RES as f64 / PI)).floor().clamp(T::zero(), T::c((PHI_D_RES - 1) as f64));
+        let idx = (ih * T::c(THETA_D_RES as f64) + id).mul_add(T::c(PHI_D_RES as f64), ip);
+        let (v, ok) = self.gather_bins(idx);
+        v.keep(ok & th.is_finite() & td.is_finite() & pd.is_finite())
+    }
+
+    /// [`Self::lookup_interpolated`] over lanes, 0 where every neighbour is missing.
+    #[inline(always)]
+    pub fn lookup_interpolated_lanes<T: Real>(&self, wi: V3<T>, wo: V3<T>) -> C3<T> {
+        let (th, td, pd) = half_diff_lanes(wi, wo);
+        let finite = th.is_finite() & td.is_finite() & pd.is_finite();
+        let uh = (th.max(T::zero()) * T::c(1.0 / FRAC_PI_2)).safe_sqrt() * T::c(THETA_H_RES as f64) - T::c(0.5);
+        let ud = td * T::c(THETA_D_RES as f64 / FRAC_PI_2) - T::c(0.5);
+        let up = pd * T::c(PHI_D_RES as f64 / PI) - T::c(0.5);
+        let (h, d, p) = (lerp_axis(uh, THETA_H_RES, false), lerp_axis(ud, THETA_D_RES, false), lerp_axis(up, PHI_D_RES, true));
+        let mut sum = C3::zero();
+        let mut wsum = T::zero();
+        for (bh, wh) in h {
+            for (bd, wd) in d {
+                let row = (bh * T::c(THETA_D_RES as f64) + bd) * T::c(PHI_D_RES as f64);
+                for (bp, wp) in p {
+                    let w = wh * wd * wp;
+                    let (v, ok) = self.gather_bins(row + bp);
+                    let w = w.keep(ok & w.gt(T::zero()));
+                    sum = sum + v.scale(w);
+                    wsum += w;
+                }
+            }
+        }
+        let any = wsum.gt(T::zero()) & finite;
+        sum.scale(T::select(any, wsum, T::one()).recip()).keep(any)
+    }
+
     /// The value of the nearest bin (MERL's lookup), None where it is missing.
     #[inline]
     pub fn lookup(&self, wi: Vec3, wo: Vec3) -> Option<Rgb> {
@@ -193,11 +273,28 @@ impl MerlTable {
     }
 }
 
+/// The two bins around coordinate `u` (bin centres at integers) of an axis of `n` bins, clamped
+/// at the ends or periodic, with their linear weights.
+#[inline(always)]
+fn lerp_axis<T: Real>(u: T, n: usize, periodic: bool) -> [(T, T); 2] {
+    let f = u.floor();
+    let t = u - f;
+    [(fix_index(f, n, periodic), T::one() - t), (fix_index(f + T::one(), n, periodic), t)]
+}
+
+/// Bin `k` (integer-valued) of an axis of `n` bins: wrapped into [0, n) or clamped to it.
+#[inline(always)]
+fn fix_index<T: Real>(k: T, n: usize, periodic: bool) -> T {
+    let nn = T::c(n as f64);
+    if periodic { k - nn * (k / nn).floor() } else { k.clamp(T::zero(), T::c((n - 1) as f64)) }
+}
+
 #[inline]
 pub(super) fn to_stored(v: Rgb) -> [f32; 3] {
     let mut s = [0f32; 3];
     for c in 0..3 {
-        let x = v[c] / SCALE[c];
+        // At most MAX_VALUE, the largest value every channel can store in f32.
+        let x = v[c].min(crate::measured::MAX_VALUE) / SCALE[c];
         s[c] = if x.is_finite() { (x.max(0.0) as f32).min(f32::MAX) } else { MISSING };
     }
     s
