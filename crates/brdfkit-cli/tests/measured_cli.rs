@@ -72,7 +72,7 @@ fn tabulate_samples_and_synth() {
             && s.contains("skipped (a direction at or below the surface): 1"),
         "{s}"
     );
-    assert!(s.contains("empty bins (marked missing): "), "{s}");
+    assert!(s.contains("empty bins: ") && s.contains("filled from the nearest bins with data: "), "{s}");
     let db = dir.join("db");
     let s = ok(&brdfkit(&["synth", "--count", "2", "--out", db.to_str().unwrap(), "--quiet", "--seed", "3"]));
     assert!(s.contains("wrote 2 tables"), "{s}");

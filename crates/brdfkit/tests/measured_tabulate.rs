@@ -64,7 +64,7 @@ fn simulated_acquisition_reproduces_the_material() {
     let total = 20_000_000usize;
     let dir = temp_dir("acq");
     let mut tab = SampleTabulator::new(
-        TabulateOptions { run_records: 6_000_000, spill_dir: dir.clone() },
+        TabulateOptions { run_records: 6_000_000, spill_dir: dir.clone(), ..Default::default() },
         "simulated acquisition",
     );
     let chunk = 1_000_000;
@@ -156,7 +156,7 @@ fn sample_files_stream_to_the_same_table() {
         t.finish().unwrap()
     };
     let mut last = 0;
-    let small_runs = TabulateOptions { run_records: 10_000, spill_dir: dir.clone() };
+    let small_runs = TabulateOptions { run_records: 10_000, spill_dir: dir.clone(), ..Default::default() };
     let bin = tabulate_file(&dir.join("s.bin"), small_runs.clone(), &mut |d| last = d).unwrap();
     assert_eq!(last, std::fs::metadata(dir.join("s.bin")).unwrap().len());
     let csv = tabulate_file(&dir.join("s.csv"), small_runs, &mut |_| {}).unwrap();
@@ -167,7 +167,8 @@ fn sample_files_stream_to_the_same_table() {
     assert_eq!(r.records, 300_000);
     assert!(r.below_horizon > 140_000 && r.below_horizon < 160_000, "{r:?}");
     assert_eq!(r.records, r.used + r.below_horizon);
-    assert!(r.empty_bins > 0 && r.empty_bins == in_memory.0.missing_bins(), "{r:?}");
+    assert!(r.empty_bins > 0 && r.empty_bins - r.filled_bins == in_memory.0.missing_bins(), "{r:?}");
+    assert!(r.filled_bins > 0 && r.filled_bins == r.empty_bins_above_horizon, "{r:?}");
     assert_eq!((bin.1.empty_bins, csv.1.empty_bins), (r.empty_bins, r.empty_bins));
     let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "temporary runs left: {names:?}");

@@ -24,6 +24,10 @@ pub struct Args {
     /// sorted runs to temporary files next to the output
     #[arg(long, default_value_t = 256)]
     memory_mib: usize,
+    /// Keep the bins that receive no sample missing, instead of filling those above the horizon
+    /// from the nearest bins with data (see docs/measured.md)
+    #[arg(long, conflicts_with = "material")]
+    no_fill: bool,
     /// No progress bar
     #[arg(long, short)]
     quiet: bool,
@@ -54,7 +58,7 @@ pub fn run(a: Args) -> Result<()> {
             if !(16..=1 << 16).contains(&a.memory_mib) {
                 return Err(anyhow!("--memory-mib must be in [16, 65536], got {}", a.memory_mib));
             }
-            let opts = TabulateOptions { run_records: (a.memory_mib << 20) / 16, spill_dir: dir.to_path_buf() };
+            let opts = TabulateOptions { run_records: (a.memory_mib << 20) / 16, spill_dir: dir.to_path_buf(), fill: !a.no_fill };
             let pb = common::progress(len, a.quiet, "tabulate");
             let (table, report) =
                 tabulate_file(path, opts, &mut |done| pb.set_position(done)).map_err(|e| anyhow!("{e}"))?;
@@ -67,8 +71,14 @@ pub fn run(a: Args) -> Result<()> {
             writeln!(w, "skipped (a direction at or below the surface): {}", report.below_horizon)?;
             writeln!(
                 w,
-                "empty bins (marked missing): {} ({} with both centre directions above the surface)",
+                "empty bins: {} ({} with both centre directions above the surface)",
                 report.empty_bins, report.empty_bins_above_horizon
+            )?;
+            writeln!(
+                w,
+                "filled from the nearest bins with data: {} (marked missing: {})",
+                report.filled_bins,
+                report.empty_bins - report.filled_bins
             )?;
             writeln!(w, "most samples in one bin: {}", report.max_per_bin)?;
             writeln!(w, "sorted runs spilled to disk: {}", report.spilled_runs)?;

@@ -11,7 +11,13 @@
 //! - [`synth`]: a synthetic database of tables from randomised analytic materials.
 //!
 //! Every reader reports a problem as one [`MeasuredError`] naming the file, never panics, and
-//! allocates no more than the size of the file justifies. Every writer writes a temporary file
+//! allocates no more than the size of the file justifies. Every reader applies one validity rule
+//! to the values it reads ([`check_value`]: finite, magnitude at most [`MAX_VALUE`]) and refuses
+//! an input with no valid record.
+//!
+//! Sign policy: a negative value is accepted in raw measurements and irregular samples (noise,
+//! out-of-gamut spectra converted to RGB), kept through averages, and the result of a lookup or of
+//! a bin's average is clamped at 0; in a MERL table a negative stored value marks a missing bin. Every writer writes a temporary file
 //! next to the destination and renames it, so that an interrupted run leaves no partial output.
 
 pub mod irregular;
@@ -57,6 +63,29 @@ impl fmt::Display for MeasuredError {
 }
 
 impl std::error::Error for MeasuredError {}
+
+/// The largest magnitude of a measured BRDF value (1/sr) any reader accepts: f32::MAX / 1500,
+/// about 2.3e35, the largest value a MERL table can store in f32 in every channel (stored values
+/// are the BRDF divided by the channel's scale, at least 1/1500).
+pub const MAX_VALUE: f64 = f32::MAX as f64 / 1500.0;
+
+/// The validity rule of every measured reader: `x` (a BRDF value in 1/sr, or a spectral value)
+/// is finite and its magnitude at most [`MAX_VALUE`]; the error says what `x` is. Negative values
+/// pass (see the sign policy in the module documentation).
+pub fn check_value(x: f64) -> Result<f64, String> {
+    if x.is_nan() {
+        Err("NaN is not a value".into())
+    } else if x.is_infinite() {
+        Err(format!("{x} is not finite"))
+    } else if x.abs() > MAX_VALUE * (1.0 + 1e-12) {
+        Err(format!(
+            "{} is beyond the range of measured values (magnitude at most {MAX_VALUE:.3e}, what a MERL table stores in f32)",
+            crate::text::number(x)
+        ))
+    } else {
+        Ok(x)
+    }
+}
 
 /// The formats of measured data brdfkit reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

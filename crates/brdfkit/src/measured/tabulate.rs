@@ -4,7 +4,19 @@
 //! not both above the surface are marked missing). [`SampleTabulator`] bins raw samples
 //! (wi, wo, rgb) by MERL's lookup and reduces each bin with a robust average, as in the MERL
 //! acquisition (Matusik et al. 2003): per channel, the top and bottom 25% of the bin's values are
-//! dropped and the rest averaged. Bins that receive no sample are marked missing.
+//! dropped and the rest averaged.
+//!
+//! # Empty bins
+//! A bin that receives no sample and whose centre directions are both above the surface is
+//! filled ([`fill_missing`], unless [`TabulateOptions::fill`] is off) from the nearest bins with
+//! data in the half/difference domain: distance is counted in steps between neighbouring bins
+//! along theta_h, theta_d or phi_d (phi_d periodic: bins 0 and 179 are neighbours), and the bins
+//! at the smallest distance are reached by successive passes, each filling every still-empty bin
+//! with the mean of its neighbours filled before that pass (measured or filled by an earlier
+//! pass). So the bins at normal incidence (theta_h and theta_d near 0, which raw measurements
+//! rarely hit, since the square-root theta_h bins there are tiny) take the values of the nearest
+//! measured bins instead of reading as 0. Bins whose centre is below the horizon stay missing,
+//! as in a table of a model.
 //!
 //! Memory is bounded, whatever the input size: samples are collected in runs of at most
 //! `run_records` (bin, rgb) records, each run sorted by bin and, when more than one is needed,
@@ -73,10 +85,12 @@ pub struct SampleReport {
     pub used: u64,
     /// Records with a direction at or below the surface, skipped.
     pub below_horizon: u64,
-    /// Bins that received no sample (marked missing).
+    /// Bins that received no sample.
     pub empty_bins: usize,
     /// Of those, bins whose centre directions are both above the surface.
     pub empty_bins_above_horizon: usize,
+    /// Of those, bins filled from the nearest bins with data (the rest are marked missing).
+    pub filled_bins: usize,
     /// Most samples in one bin.
     pub max_per_bin: u64,
     /// Sorted runs spilled to temporary files.
@@ -90,12 +104,86 @@ pub struct TabulateOptions {
     pub run_records: usize,
     /// Folder for spilled runs (normally the output's).
     pub spill_dir: PathBuf,
+    /// Fill empty bins above the horizon from the nearest bins with data (see the module
+    /// documentation); off: they stay missing.
+    pub fill: bool,
 }
 
 impl Default for TabulateOptions {
     fn default() -> TabulateOptions {
-        TabulateOptions { run_records: 1 << 23, spill_dir: PathBuf::from(".") }
+        TabulateOptions { run_records: 1 << 23, spill_dir: PathBuf::from("."), fill: true }
     }
+}
+
+/// Whether a bin's centre directions are both above the surface.
+fn above_horizon(i: usize) -> bool {
+    let (th, td, pd) = Bin::from_index(i).centre();
+    let (wi, wo) = super::merl::directions(th, td, pd);
+    wi.z > 0.0 && wo.z > 0.0
+}
+
+/// The up to six neighbours of bin `i` along theta_h, theta_d and phi_d (phi_d periodic).
+fn neighbours(i: usize) -> impl Iterator<Item = usize> {
+    use super::merl::{PHI_D_RES, THETA_D_RES, THETA_H_RES};
+    let b = Bin::from_index(i);
+    let mut out = [usize::MAX; 6];
+    if b.theta_h > 0 {
+        out[0] = Bin { theta_h: b.theta_h - 1, ..b }.index();
+    }
+    if b.theta_h + 1 < THETA_H_RES {
+        out[1] = Bin { theta_h: b.theta_h + 1, ..b }.index();
+    }
+    if b.theta_d > 0 {
+        out[2] = Bin { theta_d: b.theta_d - 1, ..b }.index();
+    }
+    if b.theta_d + 1 < THETA_D_RES {
+        out[3] = Bin { theta_d: b.theta_d + 1, ..b }.index();
+    }
+    out[4] = Bin { phi_d: (b.phi_d + PHI_D_RES - 1) % PHI_D_RES, ..b }.index();
+    out[5] = Bin { phi_d: (b.phi_d + 1) % PHI_D_RES, ..b }.index();
+    out.into_iter().filter(|&k| k != usize::MAX)
+}
+
+/// Fill the missing bins of `table` whose centre directions are both above the surface from the
+/// nearest bins with data, by the passes described in the module documentation; returns the
+/// number of bins filled (0 when the table has no bin with data).
+pub fn fill_missing(table: &mut MerlTable) -> usize {
+    let values = table.stored_values();
+    let has = |v: &[f32; 3]| v.iter().all(|&c| c >= 0.0);
+    // Bins to fill: missing, above the horizon.
+    let mut todo: Vec<bool> = (0..BINS).into_par_iter().map(|i| !has(&values[i]) && above_horizon(i)).collect();
+    let mut known: Vec<bool> = values.iter().map(has).collect();
+    // The first front: empty bins next to a bin with data.
+    let mut front: Vec<usize> =
+        (0..BINS).into_par_iter().filter(|&i| todo[i] && neighbours(i).any(|k| known[k])).collect();
+    let mut filled = 0;
+    while !front.is_empty() {
+        let vals: Vec<[f32; 3]> = front
+            .par_iter()
+            .map(|&i| {
+                let (mut sum, mut n) = ([0f64; 3], 0u32);
+                for k in neighbours(i).filter(|&k| known[k]) {
+                    let v = table.stored_values()[k];
+                    for c in 0..3 {
+                        sum[c] += v[c] as f64;
+                    }
+                    n += 1;
+                }
+                sum.map(|x| (x / n.max(1) as f64) as f32)
+            })
+            .collect();
+        for (&i, v) in front.iter().zip(&vals) {
+            table.set_stored(i, *v);
+            known[i] = true;
+            todo[i] = false;
+        }
+        filled += front.len();
+        let mut next: Vec<usize> = front.iter().flat_map(|&i| neighbours(i)).filter(|&k| todo[k]).collect();
+        next.sort_unstable();
+        next.dedup();
+        front = next;
+    }
+    filled
 }
 
 type Record = (u32, [f32; 3]);
@@ -143,8 +231,8 @@ impl SampleTabulator {
                 if !(s.wi.is_finite() && s.wo.is_finite()) {
                     return Err("a direction is not finite".to_string());
                 }
-                if !s.value.is_finite() {
-                    return Err(format!("the value {} is not finite", s.value));
+                for (c, name) in super::merl::CHANNELS.iter().enumerate() {
+                    super::check_value(s.value[c]).map_err(|p| format!("{name} value: {p}"))?;
                 }
                 let (Some(wi), Some(wo)) = (try_normalize(s.wi), try_normalize(s.wo)) else {
                     return Err("a direction has zero length".to_string());
@@ -235,21 +323,35 @@ impl SampleTabulator {
             }
             self.merge(&mut table, &mut counts)?;
         }
+        if self.report.used == 0 {
+            let problem = if self.report.records == 0 {
+                format!(
+                    "no records: a sample file holds CSV rows wi_x,wi_y,wi_z,wo_x,wo_y,wo_z,r,g,b or starts \
+                     with the {} bytes '{}' of the binary format",
+                    SAMPLES_MAGIC.len(),
+                    String::from_utf8_lossy(SAMPLES_MAGIC)
+                )
+            } else {
+                format!("no valid record: none of the {} records has both directions above the surface", self.report.records)
+            };
+            return Err(MeasuredError::new(&self.name, problem));
+        }
         let mut empty = 0;
         let mut empty_above = 0;
         for (i, &n) in counts.iter().enumerate() {
             self.report.max_per_bin = self.report.max_per_bin.max(n as u64);
             if n == 0 {
                 empty += 1;
-                let (th, td, pd) = Bin::from_index(i).centre();
-                let (wi, wo) = super::merl::directions(th, td, pd);
-                if wi.z > 0.0 && wo.z > 0.0 {
+                if above_horizon(i) {
                     empty_above += 1;
                 }
             }
         }
         self.report.empty_bins = empty;
         self.report.empty_bins_above_horizon = empty_above;
+        if self.opts.fill {
+            self.report.filled_bins = fill_missing(&mut table);
+        }
         Ok((table, self.report.clone()))
     }
 

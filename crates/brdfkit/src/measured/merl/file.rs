@@ -1,6 +1,6 @@
 //! Reading and writing MERL `.binary` files.
 
-use super::{BINS, Bin, CHANNELS, FILE_BYTES, MISSING, MerlTable, PHI_D_RES, THETA_D_RES, THETA_H_RES};
+use super::{BINS, Bin, CHANNELS, FILE_BYTES, MISSING, MerlTable, PHI_D_RES, SCALE, THETA_D_RES, THETA_H_RES};
 use crate::measured::{MeasuredError, write_atomically};
 use std::path::Path;
 
@@ -15,7 +15,7 @@ impl MerlTable {
                 slot[c] = convert(raw, c, k, name)?;
             }
         }
-        Ok(MerlTable { values })
+        valid_table(values, name)
     }
 
     /// Read a `.binary` file.
@@ -26,6 +26,16 @@ impl MerlTable {
         let meta = f.metadata().map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
         if meta.is_dir() {
             return Err(MeasuredError::new(name, "is a folder, not a MERL table"));
+        }
+        if !meta.is_file() {
+            // A pipe or a device: no size to check first; read it as a stream, at most one byte
+            // more than a table.
+            let mut bytes = Vec::new();
+            (&mut f)
+                .take(FILE_BYTES + 1)
+                .read_to_end(&mut bytes)
+                .map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
+            return MerlTable::from_bytes(&bytes, &name);
         }
         let mut header = [0u8; 12];
         let mut got = 0;
@@ -56,7 +66,7 @@ impl MerlTable {
                 slot[c] = convert(raw, c, k, &name)?;
             }
         }
-        Ok(MerlTable { values })
+        valid_table(values, &name)
     }
 
     /// The `.binary` encoding of the table.
@@ -88,6 +98,14 @@ impl MerlTable {
     pub fn write(&self, path: &Path) -> Result<(), MeasuredError> {
         write_atomically(path, |w| self.encode(w))
     }
+}
+
+/// The table of `values`, refused when no bin has data (no valid record).
+fn valid_table(values: Vec<[f32; 3]>, name: &str) -> Result<MerlTable, MeasuredError> {
+    if !values.iter().any(|v| v.iter().all(|&c| c >= 0.0)) {
+        return Err(MeasuredError::new(name, "no valid bin: every bin of the table is missing (negative)"));
+    }
+    Ok(MerlTable { values })
 }
 
 /// Validate the header (`header` holds up to its first 12 bytes) against the file's size;
@@ -139,24 +157,25 @@ fn check_header(header: &[u8], file_len: u64, name: &str) -> Result<usize, Measu
 #[inline]
 fn convert(raw: &[u8], channel: usize, k: usize, name: &str) -> Result<f32, MeasuredError> {
     let v = f64::from_le_bytes([raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]]);
-    if v.is_finite() && v.abs() <= f32::MAX as f64 {
-        return Ok(if v < 0.0 { MISSING } else { v as f32 });
+    // The validity rule on the BRDF value (stored value times the channel's scale); a negative
+    // stored value marks a missing bin.
+    match crate::measured::check_value(v * SCALE[channel]) {
+        Ok(_) if v.abs() <= f32::MAX as f64 => Ok(if v < 0.0 { MISSING } else { v as f32 }),
+        r => {
+            let b = Bin::from_index(k);
+            let what = match r {
+                Err(p) => p,
+                Ok(_) => format!("stored value {}, beyond the range of f32", crate::text::number(v)),
+            };
+            Err(MeasuredError::new(
+                name,
+                format!(
+                    "{} value #{k} (theta_h bin {}, theta_d bin {}, phi_d bin {}): {what}",
+                    CHANNELS[channel], b.theta_h, b.theta_d, b.phi_d
+                ),
+            ))
+        }
     }
-    let b = Bin::from_index(k);
-    let what = if v.is_nan() {
-        "NaN".to_string()
-    } else if v.is_infinite() {
-        format!("{v}")
-    } else {
-        format!("{v:e}, beyond the range of f32")
-    };
-    Err(MeasuredError::new(
-        name,
-        format!(
-            "{} value #{k} (theta_h bin {}, theta_d bin {}, phi_d bin {}) is {what}",
-            CHANNELS[channel], b.theta_h, b.theta_d, b.phi_d
-        ),
-    ))
 }
 
 #[cfg(test)]
