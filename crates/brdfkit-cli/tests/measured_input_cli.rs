@@ -189,7 +189,10 @@ fn empty_bins_are_filled_unless_no_fill() {
     assert_eq!(t.missing_bins(), missing, "{s1}");
     // Only bins below the horizon (361,784 in all, some of which got samples) stay missing.
     assert!(missing <= 361_784, "{s1}");
-    assert_eq!(brdfkit::measured::merl::MerlTable::read(&kept).unwrap().missing_bins() as u64, count(&s2, "empty bins: "));
+    assert_eq!(
+        brdfkit::measured::merl::MerlTable::read(&kept).unwrap().missing_bins() as u64,
+        count(&s2, "empty bins: ")
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -198,7 +201,13 @@ fn empty_bins_are_filled_unless_no_fill() {
 fn a_merl_table_is_read_from_a_fifo() {
     let dir = temp_dir("fifo");
     let table = dir.join("t.binary");
-    ok(&brdfkit(&["tabulate", r#"{"type":"lambertian","reflectance":[0.6,0.4,0.2]}"#, "--out", table.to_str().unwrap(), "-q"]));
+    ok(&brdfkit(&[
+        "tabulate",
+        r#"{"type":"lambertian","reflectance":[0.6,0.4,0.2]}"#,
+        "--out",
+        table.to_str().unwrap(),
+        "-q",
+    ]));
     let fifo = dir.join("pipe.binary");
     let st = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
     assert!(st.success());

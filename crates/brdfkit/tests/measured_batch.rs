@@ -230,8 +230,11 @@ fn check_sample(name: &str, b: &Bsdf) {
             if k % 7 == 0 { w } else { Vec3::new(w.x, w.y, w.z.abs()) }
         })
         .collect();
-    let o: [Vec<f32>; 3] =
-        [wo.iter().map(|w| w.x as f32).collect(), wo.iter().map(|w| w.y as f32).collect(), wo.iter().map(|w| w.z as f32).collect()];
+    let o: [Vec<f32>; 3] = [
+        wo.iter().map(|w| w.x as f32).collect(),
+        wo.iter().map(|w| w.y as f32).collect(),
+        wo.iter().map(|w| w.z as f32).collect(),
+    ];
     let rnd: [Vec<f32>; 3] = [0, 1, 2].map(|_| (0..n).map(|_| s.next_1d() as f32).collect());
     for level in simd_levels() {
         let mut out: Vec<Vec<f32>> = (0..7).map(|_| vec![0f32; n]).collect();
@@ -248,7 +251,12 @@ fn check_sample(name: &str, b: &Bsdf) {
         let (mut differ, mut valid) = (0, 0);
         for k in 0..n {
             let wo32 = Vec3::new(o[0][k] as f64, o[1][k] as f64, o[2][k] as f64);
-            let want = b.sample_f(wo32, rnd[0][k] as f64, Vec2::new(rnd[1][k] as f64, rnd[2][k] as f64), TransportMode::Radiance);
+            let want = b.sample_f(
+                wo32,
+                rnd[0][k] as f64,
+                Vec2::new(rnd[1][k] as f64, rnd[2][k] as f64),
+                TransportMode::Radiance,
+            );
             assert!(out.iter().all(|c| c[k].is_finite()), "{name} {level}: non-finite sample output");
             let got_valid = out[6][k] > 0.0;
             match want {

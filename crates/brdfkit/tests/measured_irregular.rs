@@ -212,7 +212,10 @@ fn cornell_importance_sampling_matches_its_pdf_and_beats_cosine_sampling() {
         let (ma, mc) = (a / n as f64, c / n as f64);
         let (va, vc) = (a2 / n as f64 - ma * ma, c2 / n as f64 - mc * mc);
         let se = ((va + vc) / n as f64).sqrt();
-        eprintln!("acryl_blue theta_o {t}: rho {ma:.4} (cosine {mc:.4}), variance proxy {va:.3e}, cosine {vc:.3e}, reduction {:.2}x", vc / va);
+        eprintln!(
+            "acryl_blue theta_o {t}: rho {ma:.4} (cosine {mc:.4}), variance proxy {va:.3e}, cosine {vc:.3e}, reduction {:.2}x",
+            vc / va
+        );
         assert!((ma - mc).abs() < 5.0 * se, "theta_o {t}: {ma} vs {mc}");
         ratios.push(vc / va);
     }
@@ -285,9 +288,16 @@ fn bad_irregular_input_gives_one_clear_error() {
     let e = parse_err("2\n500 600\n0.1 0 0.2 3.1 0.5 0.6\n0.1 0 0.2\n");
     assert!(e.problem.contains("do not divide") && e.problem.contains("3 left over"), "{e}");
     let e = parse_err("2\n500 600\n0.1 0 0.2 3.1 nan 0.6\n");
-    assert!(e.problem.contains("line 3") && e.problem.contains("not finite"), "{e}");
+    assert!(e.problem.contains("line 3") && e.problem.contains("NaN"), "{e}");
     let e = parse_err("2\n500 600\n0.1 0 0.2 3.1 inf 0.6\n");
     assert!(e.problem.contains("not finite"), "{e}");
+    // The validity rule: magnitude at most MAX_VALUE (what a MERL table stores in f32).
+    for big in ["1e300", "1e39", "-1e36"] {
+        let e = parse_err(&format!("2\n500 600\n0.1 0 0.2 3.1 {big} 0.6\n"));
+        assert!(e.problem.contains("line 3: spectral value") && e.problem.contains("beyond the range"), "{e}");
+    }
+    let e = parse_err("2\n500 600\nnan 0 0.2 3.1 0.5 0.6\n");
+    assert!(e.problem.contains("angle NaN is not finite"), "{e}");
     let e = parse_err("2.5\n500 600\n");
     assert!(e.problem.contains("whole number"), "{e}");
     let e = parse_err("1000000000\n500\n");
@@ -303,7 +313,10 @@ fn bad_irregular_input_gives_one_clear_error() {
     assert_eq!(e.file, "bad.brdf");
     let c = |t: &str| IrregularSamples::parse_angle_csv(t, "bad.csv").unwrap_err();
     assert!(c("0.1,0,0.2,3.1,0.5,0.6\n").problem.contains("6 fields"));
-    assert!(c("0.1,0,0.2,3.1,0.5,0.6,NaN\n").problem.contains("not finite"));
+    assert!(c("0.1,0,0.2,3.1,0.5,0.6,NaN\n").problem.contains("blue: NaN"));
+    assert!(c("0.1,0,0.2,3.1,1e300,0.6,0.1\n").problem.contains("line 1: red: 1e300 is beyond the range"));
+    assert!(c("theta_i,phi_i,theta_o,phi_o,r,g,b\n").problem.contains("no data"));
+    assert!(c("").problem.contains("no data"));
     assert!(c("a,b,c\n").problem.contains("no data"));
     assert!(c("0.1,0,0.2,3.1,0.5,0.6,0.7\nfoo,0,0,0,0,0,0\n").problem.contains("line 2"));
     let e = IrregularSamples::read_cornell(std::path::Path::new("/nonexistent/x.brdf")).unwrap_err();

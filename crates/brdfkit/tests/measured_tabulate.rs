@@ -194,9 +194,21 @@ fn bad_sample_files_give_one_clear_error() {
         b.extend_from_slice(&x.to_le_bytes());
     }
     let p = run("nan.bin", &b);
-    assert!(p.starts_with("record 1:") && p.contains("not finite"), "{p}");
+    assert!(p.starts_with("record 1: red value: NaN"), "{p}");
     let p = run("nan.csv", b"0,0,1,0,0,1,0.1,0.1,0.1\n0,0,1,0,0,1,0.1,nan,0.1\n");
-    assert!(p.starts_with("line 2:") && p.contains("not finite"), "{p}");
+    assert!(p.starts_with("line 2: green value: NaN"), "{p}");
+    let p = run("big.csv", b"0,0,1,0,0,1,0.1,0.1,0.1\n0,0,1,0,0,1,0.1,0.1,1e300\n");
+    assert!(p.starts_with("line 2: blue value: 1e300 is beyond the range"), "{p}");
+    let mut b = b"BRDFSMP1".to_vec();
+    for x in [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0, 3e38, 0.1, 0.1] {
+        b.extend_from_slice(&x.to_le_bytes());
+    }
+    let p = run("big.bin", &b);
+    assert!(p.starts_with("record 1: red value:") && p.contains("beyond the range"), "{p}");
+    assert!(run("empty.csv", b"").starts_with("no records"));
+    assert!(run("header.csv", b"wi_x,wi_y,wi_z,wo_x,wo_y,wo_z,r,g,b\n").starts_with("no records"));
+    assert!(run("magic.bin", b"BRDFSMP1").starts_with("no records"));
+    assert!(run("below.csv", b"0,0,-1,0,0,1,0.1,0.1,0.1\n").starts_with("no valid record"));
     let p = run("inf.csv", b"# c\n0,0,1,0,inf,1,0.1,0.1,0.1\n");
     assert!(p.starts_with("line 2:") && p.contains("direction is not finite"), "{p}");
     let p = run("fields.csv", b"wi_x,wi_y\n0,0,1,0,0,1,0.1,0.1\n");
@@ -229,4 +241,56 @@ fn tables_retabulate_exactly_and_synth_writes_a_manifest() {
         assert_eq!(t.missing_bins(), e.missing_bins);
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Hole filling: bins emptied around normal incidence (theta_h < 6 bins) and a band of theta_d
+/// take the nearest bins' values; a constant table stays constant, a smooth one stays within the
+/// range of its data, bins below the horizon stay missing, and a table with no data is left as is.
+#[test]
+fn fill_missing_takes_the_nearest_bins_values() {
+    use brdfkit::measured::tabulate::fill_missing;
+    let lambert = material(r#"{"type":"lambertian","reflectance":[0.6,0.4,0.2]}"#);
+    let plastic = material(PLASTIC);
+    for (name, bsdf) in [("lambertian", &lambert), ("plastic", &plastic)] {
+        let (truth, _) = tabulate_fn(&|wo, wi| bsdf.f(wo, wi, TransportMode::Radiance));
+        let below = truth.missing_bins();
+        let mut holed = truth.clone();
+        let mut punched = 0;
+        for i in 0..BINS {
+            let b = Bin::from_index(i);
+            if (b.theta_h < 6 || (40..44).contains(&b.theta_d)) && truth.value(b).is_some() {
+                holed.set(b, None);
+                punched += 1;
+            }
+        }
+        assert_eq!(holed.missing_bins(), below + punched);
+        let filled = fill_missing(&mut holed);
+        assert_eq!(filled, punched, "{name}");
+        assert_eq!(holed.missing_bins(), below, "{name}: only the bins below the horizon stay missing");
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [0f64; 3]);
+        for v in (0..BINS).filter_map(|i| truth.value(Bin::from_index(i))) {
+            for c in 0..3 {
+                lo[c] = lo[c].min(v[c]);
+                hi[c] = hi[c].max(v[c]);
+            }
+        }
+        for i in 0..BINS {
+            let b = Bin::from_index(i);
+            let (Some(got), Some(want)) = (holed.value(b), truth.value(b)) else { continue };
+            for c in 0..3 {
+                assert!(got[c] >= lo[c] * (1.0 - 1e-6) && got[c] <= hi[c] * (1.0 + 1e-6), "{name} {b:?}");
+                if name == "lambertian" {
+                    assert!((got[c] - want[c]).abs() <= 1e-6 * want[c], "{name} {b:?}: {} vs {}", got[c], want[c]);
+                }
+            }
+        }
+        // Normal incidence reads the nearest data, close to the model there.
+        let f0 = holed.lookup(Vec3::Z, Vec3::Z).expect("normal incidence filled");
+        let want = bsdf.f(Vec3::Z, Vec3::Z, TransportMode::Radiance);
+        eprintln!("{name}: normal incidence after filling {f0}, model {want}");
+        assert!((0..3).all(|c| (f0[c] - want[c]).abs() <= 0.1 * want[c]), "{name}: {f0} vs {want}");
+    }
+    let mut empty = MerlTable::empty();
+    assert_eq!(fill_missing(&mut empty), 0);
+    assert_eq!(empty.missing_bins(), BINS);
 }

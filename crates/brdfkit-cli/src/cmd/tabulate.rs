@@ -58,7 +58,11 @@ pub fn run(a: Args) -> Result<()> {
             if !(16..=1 << 16).contains(&a.memory_mib) {
                 return Err(anyhow!("--memory-mib must be in [16, 65536], got {}", a.memory_mib));
             }
-            let opts = TabulateOptions { run_records: (a.memory_mib << 20) / 16, spill_dir: dir.to_path_buf(), fill: !a.no_fill };
+            let opts = TabulateOptions {
+                run_records: (a.memory_mib << 20) / 16,
+                spill_dir: dir.to_path_buf(),
+                fill: !a.no_fill,
+            };
             let pb = common::progress(len, a.quiet, "tabulate");
             let (table, report) =
                 tabulate_file(path, opts, &mut |done| pb.set_position(done)).map_err(|e| anyhow!("{e}"))?;

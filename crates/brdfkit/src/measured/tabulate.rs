@@ -332,7 +332,10 @@ impl SampleTabulator {
                     String::from_utf8_lossy(SAMPLES_MAGIC)
                 )
             } else {
-                format!("no valid record: none of the {} records has both directions above the surface", self.report.records)
+                format!(
+                    "no valid record: none of the {} records has both directions above the surface",
+                    self.report.records
+                )
             };
             return Err(MeasuredError::new(&self.name, problem));
         }

@@ -79,7 +79,11 @@ impl TableBxdf {
     #[inline(always)]
     fn eval_lanes<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> C3<T> {
         let above = wo.z.gt(T::zero()) & wi.z.gt(T::zero());
-        let v = if self.interpolate { self.table.lookup_interpolated_lanes(wi, wo) } else { self.table.lookup_lanes(wi, wo) };
+        let v = if self.interpolate {
+            self.table.lookup_interpolated_lanes(wi, wo)
+        } else {
+            self.table.lookup_lanes(wi, wo)
+        };
         v.keep(above)
     }
 }
@@ -115,7 +119,8 @@ impl Model for TableBxdf {
         let (wi, pdf, ok) = self.sampler().sample_lanes(wo, uc, u);
         let ok = ok & wo.z.gt(T::zero());
         let no = T::Mask::splat(false);
-        Sampled { wi, f: self.eval_lanes(wo, wi), pdf, eta: T::one(), valid: ok, specular: no, transmission: no }.checked()
+        Sampled { wi, f: self.eval_lanes(wo, wi), pdf, eta: T::one(), valid: ok, specular: no, transmission: no }
+            .checked()
     }
 }
 

@@ -207,7 +207,8 @@ impl MerlTable {
         let uh = (th.max(T::zero()) * T::c(1.0 / FRAC_PI_2)).safe_sqrt() * T::c(THETA_H_RES as f64) - T::c(0.5);
         let ud = td * T::c(THETA_D_RES as f64 / FRAC_PI_2) - T::c(0.5);
         let up = pd * T::c(PHI_D_RES as f64 / PI) - T::c(0.5);
-        let (h, d, p) = (lerp_axis(uh, THETA_H_RES, false), lerp_axis(ud, THETA_D_RES, false), lerp_axis(up, PHI_D_RES, true));
+        let (h, d, p) =
+            (lerp_axis(uh, THETA_H_RES, false), lerp_axis(ud, THETA_D_RES, false), lerp_axis(up, PHI_D_RES, true));
         let mut sum = C3::zero();
         let mut wsum = T::zero();
         for (bh, wh) in h {
