@@ -171,6 +171,57 @@ fn cornell_materials_pass_the_validation_suite() {
     }
 }
 
+/// Importance sampling through the tabulated proxy: the chi-square test of the sampled directions
+/// against the pdf passes at several outgoing angles for every file (with the same significance
+/// correction as the suite), and the sampling reduces the variance of the albedo estimator
+/// against cosine sampling on the glossy acrylic.
+#[test]
+fn cornell_importance_sampling_matches_its_pdf_and_beats_cosine_sampling() {
+    use brdfkit::validation::{chi2_test, sidak};
+    let mut opts = CheckOptions { chi2_samples: 1_000_000, ..Default::default() };
+    opts.chi2_theta_o = vec![5.0, 30.0, 60.0, 80.0];
+    let alpha = sidak(opts.significance, 3 * opts.chi2_theta_o.len());
+    for name in FILES {
+        let b = bsdf(&load(name));
+        for (k, &t) in opts.chi2_theta_o.iter().enumerate() {
+            let wo = spherical_direction(t.to_radians(), 0.7);
+            let o = chi2_test(&b, wo, &opts, 11 + k as u64);
+            eprintln!("{name}: theta_o {t}: chi-square p-value {:.3e} (alpha {alpha:.2e}): {o:?}", o.p_value);
+            assert!(o.p_value > alpha, "{name} theta_o {t}: p-value {} ({o:?})", o.p_value);
+        }
+    }
+    let b = bsdf(&load("acryl_blue.brdf"));
+    let n = 200_000;
+    let mut ratios = Vec::new();
+    for t in [10.0f64, 40.0, 70.0] {
+        let wo = spherical_direction(t.to_radians(), 0.3);
+        let mut s = Sampler::new(5, 9);
+        let (mut a, mut a2, mut c, mut c2) = (0.0, 0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let w = b
+                .sample_f(wo, s.next_1d(), s.next_2d(), TransportMode::Radiance)
+                .map(|x| x.weight().average())
+                .unwrap_or(0.0);
+            a += w;
+            a2 += w * w;
+            let wi = brdfkit::sampling::sample_cosine_hemisphere(s.next_2d());
+            let v = b.f(wo, wi, TransportMode::Radiance).average() * std::f64::consts::PI;
+            c += v;
+            c2 += v * v;
+        }
+        let (ma, mc) = (a / n as f64, c / n as f64);
+        let (va, vc) = (a2 / n as f64 - ma * ma, c2 / n as f64 - mc * mc);
+        let se = ((va + vc) / n as f64).sqrt();
+        eprintln!(
+            "acryl_blue theta_o {t}: rho {ma:.4} (cosine {mc:.4}), variance proxy {va:.3e}, cosine {vc:.3e}, reduction {:.2}x",
+            vc / va
+        );
+        assert!((ma - mc).abs() < 5.0 * se, "theta_o {t}: {ma} vs {mc}");
+        ratios.push(vc / va);
+    }
+    assert!(ratios.iter().all(|&r| r > 1.0), "variance reductions {ratios:?}");
+}
+
 #[test]
 fn angle_csv_reads_the_same_data() {
     let d = load("garnet_red.brdf");
@@ -237,9 +288,16 @@ fn bad_irregular_input_gives_one_clear_error() {
     let e = parse_err("2\n500 600\n0.1 0 0.2 3.1 0.5 0.6\n0.1 0 0.2\n");
     assert!(e.problem.contains("do not divide") && e.problem.contains("3 left over"), "{e}");
     let e = parse_err("2\n500 600\n0.1 0 0.2 3.1 nan 0.6\n");
-    assert!(e.problem.contains("line 3") && e.problem.contains("not finite"), "{e}");
+    assert!(e.problem.contains("line 3") && e.problem.contains("NaN"), "{e}");
     let e = parse_err("2\n500 600\n0.1 0 0.2 3.1 inf 0.6\n");
     assert!(e.problem.contains("not finite"), "{e}");
+    // The validity rule: magnitude at most MAX_VALUE (what a MERL table stores in f32).
+    for big in ["1e300", "1e39", "-1e36"] {
+        let e = parse_err(&format!("2\n500 600\n0.1 0 0.2 3.1 {big} 0.6\n"));
+        assert!(e.problem.contains("line 3: spectral value") && e.problem.contains("beyond the range"), "{e}");
+    }
+    let e = parse_err("2\n500 600\nnan 0 0.2 3.1 0.5 0.6\n");
+    assert!(e.problem.contains("angle NaN is not finite"), "{e}");
     let e = parse_err("2.5\n500 600\n");
     assert!(e.problem.contains("whole number"), "{e}");
     let e = parse_err("1000000000\n500\n");
@@ -255,7 +313,10 @@ fn bad_irregular_input_gives_one_clear_error() {
     assert_eq!(e.file, "bad.brdf");
     let c = |t: &str| IrregularSamples::parse_angle_csv(t, "bad.csv").unwrap_err();
     assert!(c("0.1,0,0.2,3.1,0.5,0.6\n").problem.contains("6 fields"));
-    assert!(c("0.1,0,0.2,3.1,0.5,0.6,NaN\n").problem.contains("not finite"));
+    assert!(c("0.1,0,0.2,3.1,0.5,0.6,NaN\n").problem.contains("blue: NaN"));
+    assert!(c("0.1,0,0.2,3.1,1e300,0.6,0.1\n").problem.contains("line 1: red: 1e300 is beyond the range"));
+    assert!(c("theta_i,phi_i,theta_o,phi_o,r,g,b\n").problem.contains("no data"));
+    assert!(c("").problem.contains("no data"));
     assert!(c("a,b,c\n").problem.contains("no data"));
     assert!(c("0.1,0,0.2,3.1,0.5,0.6,0.7\nfoo,0,0,0,0,0,0\n").problem.contains("line 2"));
     let e = IrregularSamples::read_cornell(std::path::Path::new("/nonexistent/x.brdf")).unwrap_err();
