@@ -77,6 +77,8 @@ pub trait Real:
     + DivAssign
 {
     type Mask: Mask;
+    /// Unsigned 32-bit integers, one per lane (`u32` for `f64`), sharing the lanes' masks.
+    type U: UInt<Mask = Self::Mask>;
     /// Number of lanes (1 for scalars).
     const LANES: usize;
     /// Machine epsilon of one lane's precision.
@@ -136,6 +138,17 @@ pub trait Real:
     fn erfinv(self) -> Self;
     /// Values of `table` at the indices `idx` (integer-valued; clamped into the table, NaN to 0).
     fn gather(table: &[f32], idx: Self) -> Self;
+    /// Values of `table` at the integer indices `idx`, clamped into the table (and below 2^31);
+    /// 0 for an empty table.
+    fn gather_u(table: &[f32], idx: Self::U) -> Self;
+    /// The integer lanes as numbers: exact below 2^24 for f32 lanes (and for any `u32` in f64);
+    /// lanes of 2^31 or more are not supported by every level.
+    fn from_u(u: Self::U) -> Self;
+    /// The lanes truncated towards zero, for lanes in [0, 2^31) (negative lanes and NaN give 0).
+    fn to_u(self) -> Self::U;
+    /// A 32-bit integer as a number in [0, 1): `u / 2^32` exactly in f64, its 24 leading bits
+    /// (`(u >> 8) / 2^24`) in f32 lanes, so that the result is always below 1.
+    fn unit(u: Self::U) -> Self;
 
     // ---- derived operations ----
 
@@ -200,6 +213,79 @@ pub trait Real:
     fn lerp(t: Self, a: Self, b: Self) -> Self {
         t.mul_add(b - a, a)
     }
+}
+
+/// Unsigned 32-bit integer lanes (`u32` for the scalar level): the integer arithmetic of
+/// counter-based random numbers, hashing and table indices, modulo 2^32. Comparisons and
+/// `min` are unsigned.
+pub trait UInt:
+    Copy + Debug + Send + Sync + 'static + BitAnd<Output = Self> + BitOr<Output = Self> + BitXor<Output = Self> + Not<Output = Self>
+{
+    type Mask: Mask;
+    /// Number of lanes.
+    const LANES: usize;
+    /// The same value in every lane.
+    fn splat(v: u32) -> Self;
+    /// Lane `i`.
+    fn lane(self, i: usize) -> u32;
+    /// Lane `i` holds `i`.
+    fn iota() -> Self;
+    /// `LANES` consecutive values.
+    fn load(s: &[u32]) -> Self;
+    fn wrapping_add(self, o: Self) -> Self;
+    fn wrapping_sub(self, o: Self) -> Self;
+    /// The low 32 bits of the product.
+    fn wrapping_mul(self, o: Self) -> Self;
+    /// Logical shift right by `n` < 32 bits (the same in every lane).
+    fn shr(self, n: u32) -> Self;
+    /// Shift left by `n` < 32 bits.
+    fn shl(self, n: u32) -> Self;
+    fn eq(self, o: Self) -> Self::Mask;
+    /// Unsigned `self < o`.
+    fn lt(self, o: Self) -> Self::Mask;
+    /// Unsigned minimum.
+    fn min(self, o: Self) -> Self;
+    /// `a` where `m` is set, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// Values of `table` at the indices `idx`, clamped into the table (and below 2^31); 0 for
+    /// an empty table.
+    fn gather(table: &[u32], idx: Self) -> Self;
+
+    // ---- derived operations ----
+
+    /// The high 32 bits of the 64-bit product, from 16-bit halves (Knuth, TAOCP vol. 2,
+    /// 4.3.1): levels with a widening multiply override it.
+    #[inline(always)]
+    fn mul_hi(self, o: Self) -> Self {
+        let lo16 = Self::splat(0xffff);
+        let (ah, al) = (self.shr(16), self & lo16);
+        let (bh, bl) = (o.shr(16), o & lo16);
+        let (hh, hl, lh, ll) = (ah.wrapping_mul(bh), ah.wrapping_mul(bl), al.wrapping_mul(bh), al.wrapping_mul(bl));
+        // The middle column: each term below 2^16, so the sum cannot wrap.
+        let mid = (hl & lo16).wrapping_add(lh & lo16).wrapping_add(ll.shr(16));
+        hh.wrapping_add(hl.shr(16)).wrapping_add(lh.shr(16)).wrapping_add(mid.shr(16))
+    }
+    /// The bits in reverse order, by swapping halves, bytes, nibbles, pairs and bits
+    /// (Warren, Hacker's Delight, 7-1); levels with a faster form override it.
+    #[inline(always)]
+    fn reverse_bits(self) -> Self {
+        let x = self.shr(16) | self.shl(16);
+        let x = swap_bits(x, 8, 0x00ff_00ff);
+        let x = swap_bits(x, 4, 0x0f0f_0f0f);
+        let x = swap_bits(x, 2, 0x3333_3333);
+        swap_bits(x, 1, 0x5555_5555)
+    }
+    /// The lanes of `m` as 1, else 0.
+    #[inline(always)]
+    fn from_mask(m: Self::Mask) -> Self {
+        Self::select(m, Self::splat(1), Self::splat(0))
+    }
+}
+
+/// The bit groups of `m` exchanged with those `s` bits above them.
+#[inline(always)]
+fn swap_bits<U: UInt>(x: U, s: u32, m: u32) -> U {
+    (x.shr(s) & U::splat(m)) | (x & U::splat(m)).shl(s)
 }
 
 /// f32 lanes: the operations on their bit patterns that the polynomial elementary functions

@@ -5,7 +5,7 @@
 //! This file is compiled and type-checked for aarch64 (`cargo check --target
 //! aarch64-unknown-linux-gnu -p brdfkit`) but has not run on an aarch64 machine.
 
-use super::{Kernel, Lanes, Mask, Real};
+use super::{Kernel, Lanes, Mask, Real, UInt};
 use core::arch::aarch64::*;
 use pulp::core_arch::aarch64::Neon;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
@@ -138,6 +138,7 @@ impl std::fmt::Debug for F32x4 {
 
 impl Real for F32x4 {
     type Mask = M4;
+    type U = U32x4;
     const LANES: usize = 4;
     const EPSILON: f64 = f32::EPSILON as f64;
 
@@ -236,6 +237,28 @@ impl Real for F32x4 {
         F32x4::load(&[at(a[0]), at(a[1]), at(a[2]), at(a[3])])
     }
     #[inline(always)]
+    fn gather_u(table: &[f32], idx: U32x4) -> F32x4 {
+        let n = table.len();
+        if n == 0 {
+            return F32x4::zero();
+        }
+        let i = idx.min(U32x4::splat(((n - 1).min(i32::MAX as usize)) as u32)).array();
+        F32x4::load(&[table[i[0] as usize], table[i[1] as usize], table[i[2] as usize], table[i[3] as usize]])
+    }
+    #[inline(always)]
+    fn from_u(u: U32x4) -> F32x4 {
+        F32x4(N.vcvtq_f32_u32(u.0))
+    }
+    #[inline(always)]
+    fn to_u(self) -> U32x4 {
+        // Rounds towards zero, saturating; NaN gives 0.
+        U32x4(N.vcvtq_u32_f32(self.0))
+    }
+    #[inline(always)]
+    fn unit(u: U32x4) -> F32x4 {
+        F32x4::from_u(u.shr(8)) * F32x4::c(1.0 / 16_777_216.0)
+    }
+    #[inline(always)]
     fn exp(self) -> F32x4 {
         super::poly::exp(self)
     }
@@ -297,5 +320,133 @@ impl Lanes for F32x4 {
         let e = N.vsubq_s32(N.vshrq_n_s32::<23>(N.vandq_s32(b, N.vdupq_n_s32(0x7f80_0000))), N.vdupq_n_s32(127));
         let m = N.vorrq_s32(N.vandq_s32(b, N.vdupq_n_s32(0x007f_ffff)), N.vdupq_n_s32(0x3f80_0000));
         (F32x4::from_bits(m), F32x4(N.vcvtq_f32_s32(e)))
+    }
+}
+
+/// Four u32 lanes (NEON).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct U32x4(uint32x4_t);
+
+impl U32x4 {
+    #[inline(always)]
+    fn array(self) -> [u32; 4] {
+        // SAFETY: same size, every bit pattern valid.
+        unsafe { std::mem::transmute(self.0) }
+    }
+}
+
+impl BitAnd for U32x4 {
+    type Output = U32x4;
+    #[inline(always)]
+    fn bitand(self, o: U32x4) -> U32x4 {
+        U32x4(N.vandq_u32(self.0, o.0))
+    }
+}
+impl BitOr for U32x4 {
+    type Output = U32x4;
+    #[inline(always)]
+    fn bitor(self, o: U32x4) -> U32x4 {
+        U32x4(N.vorrq_u32(self.0, o.0))
+    }
+}
+impl BitXor for U32x4 {
+    type Output = U32x4;
+    #[inline(always)]
+    fn bitxor(self, o: U32x4) -> U32x4 {
+        U32x4(N.veorq_u32(self.0, o.0))
+    }
+}
+impl Not for U32x4 {
+    type Output = U32x4;
+    #[inline(always)]
+    fn not(self) -> U32x4 {
+        U32x4(N.vmvnq_u32(self.0))
+    }
+}
+impl std::fmt::Debug for U32x4 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.array()).finish()
+    }
+}
+
+impl UInt for U32x4 {
+    type Mask = M4;
+    const LANES: usize = 4;
+    #[inline(always)]
+    fn splat(v: u32) -> U32x4 {
+        U32x4(N.vdupq_n_u32(v))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> u32 {
+        self.array()[i]
+    }
+    #[inline(always)]
+    fn iota() -> U32x4 {
+        U32x4::load(&[0, 1, 2, 3])
+    }
+    #[inline(always)]
+    fn load(s: &[u32]) -> U32x4 {
+        let s = &s[..4];
+        // SAFETY: 4 readable values.
+        U32x4(unsafe { N.vld1q_u32(s.as_ptr()) })
+    }
+    #[inline(always)]
+    fn wrapping_add(self, o: U32x4) -> U32x4 {
+        U32x4(N.vaddq_u32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_sub(self, o: U32x4) -> U32x4 {
+        U32x4(N.vsubq_u32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_mul(self, o: U32x4) -> U32x4 {
+        U32x4(N.vmulq_u32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn shr(self, n: u32) -> U32x4 {
+        // A negative count shifts right.
+        U32x4(N.vshlq_u32(self.0, N.vdupq_n_s32(-((n & 31) as i32))))
+    }
+    #[inline(always)]
+    fn shl(self, n: u32) -> U32x4 {
+        U32x4(N.vshlq_u32(self.0, N.vdupq_n_s32((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn eq(self, o: U32x4) -> M4 {
+        M4(N.vceqq_u32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn lt(self, o: U32x4) -> M4 {
+        M4(N.vcltq_u32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn min(self, o: U32x4) -> U32x4 {
+        U32x4(N.vminq_u32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn select(m: M4, a: U32x4, b: U32x4) -> U32x4 {
+        U32x4(N.vbslq_u32(m.0, a.0, b.0))
+    }
+    #[inline(always)]
+    fn gather(table: &[u32], idx: U32x4) -> U32x4 {
+        let n = table.len();
+        if n == 0 {
+            return U32x4::splat(0);
+        }
+        let i = idx.min(U32x4::splat(((n - 1).min(i32::MAX as usize)) as u32)).array();
+        U32x4::load(&[table[i[0] as usize], table[i[1] as usize], table[i[2] as usize], table[i[3] as usize]])
+    }
+    #[inline(always)]
+    fn mul_hi(self, o: U32x4) -> U32x4 {
+        let lo = N.vmull_u32(N.vget_low_u32(self.0), N.vget_low_u32(o.0));
+        let hi = N.vmull_high_u32(self.0, o.0);
+        U32x4(N.vcombine_u32(N.vshrn_n_u64::<32>(lo), N.vshrn_n_u64::<32>(hi)))
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> U32x4 {
+        // Bytes reversed within each lane, then bits within each byte.
+        let b = N.vrev32q_u8(N.vreinterpretq_u8_u32(self.0));
+        U32x4(N.vreinterpretq_u32_u8(N.vrbitq_u8(b)))
     }
 }

@@ -1,7 +1,7 @@
 //! `f64` as a one-lane number type: the reference precision, with `std` and libm's elementary
 //! functions.
 
-use super::{Mask, Real};
+use super::{Mask, Real, UInt};
 
 impl Mask for bool {
     #[inline(always)]
@@ -22,8 +22,79 @@ impl Mask for bool {
     }
 }
 
+impl UInt for u32 {
+    type Mask = bool;
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn splat(v: u32) -> u32 {
+        v
+    }
+    #[inline(always)]
+    fn lane(self, _i: usize) -> u32 {
+        self
+    }
+    #[inline(always)]
+    fn iota() -> u32 {
+        0
+    }
+    #[inline(always)]
+    fn load(s: &[u32]) -> u32 {
+        s[0]
+    }
+    #[inline(always)]
+    fn wrapping_add(self, o: u32) -> u32 {
+        u32::wrapping_add(self, o)
+    }
+    #[inline(always)]
+    fn wrapping_sub(self, o: u32) -> u32 {
+        u32::wrapping_sub(self, o)
+    }
+    #[inline(always)]
+    fn wrapping_mul(self, o: u32) -> u32 {
+        u32::wrapping_mul(self, o)
+    }
+    #[inline(always)]
+    fn shr(self, n: u32) -> u32 {
+        self >> (n & 31)
+    }
+    #[inline(always)]
+    fn shl(self, n: u32) -> u32 {
+        self << (n & 31)
+    }
+    #[inline(always)]
+    fn eq(self, o: u32) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn lt(self, o: u32) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn min(self, o: u32) -> u32 {
+        Ord::min(self, o)
+    }
+    #[inline(always)]
+    fn select(m: bool, a: u32, b: u32) -> u32 {
+        if m { a } else { b }
+    }
+    #[inline(always)]
+    fn gather(table: &[u32], idx: u32) -> u32 {
+        let i = (idx as usize).min(table.len().saturating_sub(1)).min(i32::MAX as usize);
+        table.get(i).copied().unwrap_or(0)
+    }
+    #[inline(always)]
+    fn mul_hi(self, o: u32) -> u32 {
+        ((self as u64 * o as u64) >> 32) as u32
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> u32 {
+        u32::reverse_bits(self)
+    }
+}
+
 impl Real for f64 {
     type Mask = bool;
+    type U = u32;
     const LANES: usize = 1;
     const EPSILON: f64 = f64::EPSILON;
 
@@ -158,6 +229,24 @@ impl Real for f64 {
         // `as` saturates and maps NaN to 0.
         let i = (idx as usize).min(table.len().saturating_sub(1));
         table.get(i).copied().unwrap_or(0.0) as f64
+    }
+    #[inline(always)]
+    fn gather_u(table: &[f32], idx: u32) -> f64 {
+        let i = (idx as usize).min(table.len().saturating_sub(1)).min(i32::MAX as usize);
+        table.get(i).copied().unwrap_or(0.0) as f64
+    }
+    #[inline(always)]
+    fn from_u(u: u32) -> f64 {
+        u as f64
+    }
+    #[inline(always)]
+    fn to_u(self) -> u32 {
+        // `as` saturates and maps NaN to 0.
+        self as u32
+    }
+    #[inline(always)]
+    fn unit(u: u32) -> f64 {
+        u as f64 * (1.0 / 4_294_967_296.0)
     }
     #[inline(always)]
     fn tan(self) -> f64 {

@@ -228,3 +228,199 @@ fn level_names_parse_and_unknown_levels_are_refused() {
     let e = Level::parse("avx1024").unwrap_err();
     assert!(e.contains("unknown SIMD level `avx1024`"), "{e}");
 }
+
+/// Every operation of the integer lanes against `u32`, on the same inputs, at each level.
+struct IntOps<'a> {
+    a: &'a [u32],
+    b: &'a [u32],
+    table: &'a [u32],
+    ftable: &'a [f32],
+}
+
+/// The results of one kind, lane by lane, over all inputs.
+type IntResults = Vec<(&'static str, Vec<u64>)>;
+
+impl Kernel for IntOps<'_> {
+    type Output = IntResults;
+    fn run<T: Real>(self) -> IntResults {
+        let n = self.a.len();
+        let names = [
+            "add", "sub", "mul", "shr7", "shl13", "shr0", "eq", "lt", "min", "select", "mul_hi", "reverse", "gather",
+            "gather_u", "from_u", "to_u", "unit", "iota", "and_or_xor_not", "from_mask",
+        ];
+        let mut out: IntResults = names.iter().map(|&s| (s, Vec::with_capacity(n))).collect();
+        let mut i = 0;
+        while i + T::LANES <= n {
+            let a = T::U::load(&self.a[i..]);
+            let b = T::U::load(&self.b[i..]);
+            let small = a.shr(9);
+            let f = T::from_u(small);
+            for l in 0..T::LANES {
+                let bit = |m: T::Mask| m.lane(l) as u64;
+                let r: [u64; 20] = [
+                    a.wrapping_add(b).lane(l) as u64,
+                    a.wrapping_sub(b).lane(l) as u64,
+                    a.wrapping_mul(b).lane(l) as u64,
+                    a.shr(7).lane(l) as u64,
+                    a.shl(13).lane(l) as u64,
+                    a.shr(0).lane(l) as u64,
+                    bit(a.eq(b) | a.shr(28).eq(b.shr(28))),
+                    bit(a.lt(b)),
+                    a.min(b).lane(l) as u64,
+                    T::U::select(a.lt(b), a, b.shr(3)).lane(l) as u64,
+                    a.mul_hi(b).lane(l) as u64,
+                    a.reverse_bits().lane(l) as u64,
+                    T::U::gather(self.table, a.shr(26)).lane(l) as u64,
+                    T::gather_u(self.ftable, a.shr(26)).lane(l).to_bits(),
+                    f.lane(l).to_bits(),
+                    (f * T::c(0.5) + T::c(-3.0)).to_u().lane(l) as u64,
+                    T::unit(a).lane(l).to_bits(),
+                    T::U::iota().lane(l) as u64,
+                    ((a & b) ^ (!a | b.shr(5))).lane(l) as u64,
+                    T::U::from_mask(a.lt(b)).lane(l) as u64,
+                ];
+                for (k, v) in r.into_iter().enumerate() {
+                    out[k].1.push(v);
+                }
+            }
+            i += T::LANES;
+        }
+        out
+    }
+}
+
+#[test]
+fn integer_lanes_agree_with_u32_at_every_level() {
+    let levels = Level::available_levels();
+    let missing: Vec<&str> = Level::ALL.iter().filter(|l| !l.available()).map(|l| l.name()).collect();
+    eprintln!("integer lanes: testing levels {:?}; not on this CPU (not tested): {:?}", levels, missing);
+    assert!(levels.len() >= 2, "only the scalar level is available: no SIMD level was tested");
+    let mut s = crate::sampling::Sampler::new(17, 3);
+    let n = 4096;
+    let mut word = || (s.next_1d() * 4_294_967_296.0) as u32;
+    let mut a: Vec<u32> = (0..n).map(|_| word()).collect();
+    let mut b: Vec<u32> = (0..n).map(|_| word()).collect();
+    // Edge values: equal pairs, zero, all ones, the top bit.
+    for (k, v) in [0u32, 1, u32::MAX, 0x8000_0000, 0x7fff_ffff, 0xffff, 0x1_0000].iter().enumerate() {
+        a[k] = *v;
+        b[k] = *v;
+        a[100 + k] = *v;
+        b[100 + k] = v.wrapping_add(1);
+    }
+    let table: Vec<u32> = (0..37u32).map(|i| i.wrapping_mul(0x9e37_79b9)).collect();
+    let ftable: Vec<f32> = (0..37).map(|i| i as f32 * 0.25 - 1.0).collect();
+    let want = dispatch(Level::Scalar, IntOps { a: &a, b: &b, table: &table, ftable: &ftable });
+    for level in levels.into_iter().filter(|&l| l != Level::Scalar) {
+        let got = dispatch(level, IntOps { a: &a, b: &b, table: &table, ftable: &ftable });
+        for ((name, w), (_, g)) in want.iter().zip(&got) {
+            for k in 0..n {
+                let (w, g) = (w[k], g[k]);
+                let ok = match *name {
+                    // Float results: f64 against f32 lanes, compared as values.
+                    "gather_u" | "from_u" => f64::from_bits(w) == f64::from_bits(g),
+                    "unit" => {
+                        let (w, g) = (f64::from_bits(w), f64::from_bits(g));
+                        // 24 leading bits in f32 lanes: below 1, within 2^-24 below.
+                        g < 1.0 && g <= w && w - g < 1.0 / 16_777_216.0
+                    }
+                    _ => w == g,
+                };
+                assert!(ok, "{level} {name}: inputs ({:#x}, {:#x}): {g:#x} vs {w:#x}", a[k], b[k]);
+            }
+        }
+        eprintln!("  {level:7}: {} integer operations agree on {n} inputs", want.len());
+    }
+    // The scalar level against the obvious formulas.
+    for k in 0..n {
+        let (x, y) = (a[k], b[k]);
+        assert_eq!(want[10].1[k], (x as u64 * y as u64) >> 32);
+        assert_eq!(want[11].1[k], x.reverse_bits() as u64);
+        assert_eq!(want[8].1[k], x.min(y) as u64);
+    }
+}
+
+#[test]
+fn generic_mul_hi_and_reverse_bits_are_exact() {
+    // The derived forms that levels without a native instruction use.
+    #[derive(Clone, Copy, Debug)]
+    struct W(u32);
+    impl std::ops::BitAnd for W {
+        type Output = W;
+        fn bitand(self, o: W) -> W {
+            W(self.0 & o.0)
+        }
+    }
+    impl std::ops::BitOr for W {
+        type Output = W;
+        fn bitor(self, o: W) -> W {
+            W(self.0 | o.0)
+        }
+    }
+    impl std::ops::BitXor for W {
+        type Output = W;
+        fn bitxor(self, o: W) -> W {
+            W(self.0 ^ o.0)
+        }
+    }
+    impl std::ops::Not for W {
+        type Output = W;
+        fn not(self) -> W {
+            W(!self.0)
+        }
+    }
+    impl UInt for W {
+        type Mask = bool;
+        const LANES: usize = 1;
+        fn splat(v: u32) -> W {
+            W(v)
+        }
+        fn lane(self, _i: usize) -> u32 {
+            self.0
+        }
+        fn iota() -> W {
+            W(0)
+        }
+        fn load(s: &[u32]) -> W {
+            W(s[0])
+        }
+        fn wrapping_add(self, o: W) -> W {
+            W(self.0.wrapping_add(o.0))
+        }
+        fn wrapping_sub(self, o: W) -> W {
+            W(self.0.wrapping_sub(o.0))
+        }
+        fn wrapping_mul(self, o: W) -> W {
+            W(self.0.wrapping_mul(o.0))
+        }
+        fn shr(self, n: u32) -> W {
+            W(self.0 >> n)
+        }
+        fn shl(self, n: u32) -> W {
+            W(self.0 << n)
+        }
+        fn eq(self, o: W) -> bool {
+            self.0 == o.0
+        }
+        fn lt(self, o: W) -> bool {
+            self.0 < o.0
+        }
+        fn min(self, o: W) -> W {
+            W(self.0.min(o.0))
+        }
+        fn select(m: bool, a: W, b: W) -> W {
+            if m { a } else { b }
+        }
+        fn gather(table: &[u32], idx: W) -> W {
+            W(table[idx.0 as usize])
+        }
+    }
+    let mut s = crate::sampling::Sampler::new(4, 4);
+    let mut vals: Vec<u32> = vec![0, 1, 0xffff, 0x1_0000, 0x7fff_ffff, 0x8000_0000, u32::MAX];
+    vals.extend((0..2000).map(|_| (s.next_1d() * 4_294_967_296.0) as u32));
+    for &x in &vals {
+        assert_eq!(W(x).reverse_bits().0, x.reverse_bits());
+        for &y in vals.iter().step_by(37) {
+            assert_eq!(W(x).mul_hi(W(y)).0 as u64, (x as u64 * y as u64) >> 32, "{x:#x} {y:#x}");
+        }
+    }
+}

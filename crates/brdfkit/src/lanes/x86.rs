@@ -6,7 +6,7 @@
 //! the kernel that [`super::dispatch`] enters after checking the CPU's features, in a function
 //! compiled for them (`run_avx512`, `run_avx2`, `run_sse2`).
 
-use super::{Kernel, Lanes, Mask, Real};
+use super::{Kernel, Lanes, Mask, Real, UInt};
 use core::arch::x86_64::*;
 use pulp::core_arch::x86::{Sse, Sse2};
 use pulp::x86::{V3, V4};
@@ -253,6 +253,7 @@ binops!(
 
 impl Real for F32x16 {
     type Mask = M16;
+    type U = U32x16;
     const LANES: usize = 16;
     const EPSILON: f64 = f32::EPSILON as f64;
 
@@ -352,6 +353,27 @@ impl Real for F32x16 {
         let i = T4.avx512f._mm512_cvttps_epi32(idx.max(F32x16::zero()).min(hi).0);
         // SAFETY: every index lies in [0, len); the table is at most 2^24 long (f32 indices).
         F32x16(unsafe { T4.avx512f._mm512_i32gather_ps::<4>(i, table.as_ptr()) })
+    }
+    #[inline(always)]
+    fn gather_u(table: &[f32], idx: U32x16) -> F32x16 {
+        if table.is_empty() {
+            return F32x16::zero();
+        }
+        let i = idx.min(U32x16::splat(gather_hi(table.len())));
+        // SAFETY: every index lies in [0, len) and below 2^31.
+        F32x16(unsafe { T4.avx512f._mm512_i32gather_ps::<4>(i.0, table.as_ptr()) })
+    }
+    #[inline(always)]
+    fn from_u(u: U32x16) -> F32x16 {
+        F32x16(T4.avx512f._mm512_cvtepu32_ps(u.0))
+    }
+    #[inline(always)]
+    fn to_u(self) -> U32x16 {
+        U32x16(T4.avx512f._mm512_cvttps_epu32(self.max(F32x16::zero()).0))
+    }
+    #[inline(always)]
+    fn unit(u: U32x16) -> F32x16 {
+        F32x16::from_u(u.shr(8)) * F32x16::c(1.0 / 16_777_216.0)
     }
     elementary!();
 }
@@ -493,6 +515,7 @@ binops!(
 
 impl Real for F32x8 {
     type Mask = M8;
+    type U = U32x8;
     const LANES: usize = 8;
     const EPSILON: f64 = f32::EPSILON as f64;
 
@@ -592,6 +615,28 @@ impl Real for F32x8 {
         // SAFETY: every index lies in [0, len).
         F32x8(unsafe { T3.avx2._mm256_i32gather_ps::<4>(table.as_ptr(), i) })
     }
+    #[inline(always)]
+    fn gather_u(table: &[f32], idx: U32x8) -> F32x8 {
+        if table.is_empty() {
+            return F32x8::zero();
+        }
+        let i = idx.min(U32x8::splat(gather_hi(table.len())));
+        // SAFETY: every index lies in [0, len) and below 2^31.
+        F32x8(unsafe { T3.avx2._mm256_i32gather_ps::<4>(table.as_ptr(), i.0) })
+    }
+    #[inline(always)]
+    fn from_u(u: U32x8) -> F32x8 {
+        // Signed conversion: lanes below 2^31.
+        F32x8(T3.avx._mm256_cvtepi32_ps(u.0))
+    }
+    #[inline(always)]
+    fn to_u(self) -> U32x8 {
+        U32x8(T3.avx._mm256_cvttps_epi32(self.max(F32x8::zero()).0))
+    }
+    #[inline(always)]
+    fn unit(u: U32x8) -> F32x8 {
+        F32x8::from_u(u.shr(8)) * F32x8::c(1.0 / 16_777_216.0)
+    }
     elementary!();
 }
 
@@ -672,6 +717,7 @@ binops!(
 
 impl Real for F32x4 {
     type Mask = M4;
+    type U = U32x4;
     const LANES: usize = 4;
     const EPSILON: f64 = f32::EPSILON as f64;
 
@@ -771,6 +817,28 @@ impl Real for F32x4 {
         let at = |v: f32| if n == 0 { 0.0 } else { table[(v.max(0.0) as usize).min(n - 1)] };
         F32x4(SSE._mm_set_ps(at(a[3]), at(a[2]), at(a[1]), at(a[0])))
     }
+    #[inline(always)]
+    fn gather_u(table: &[f32], idx: U32x4) -> F32x4 {
+        let n = table.len();
+        if n == 0 {
+            return F32x4::zero();
+        }
+        let i = idx.min(U32x4::splat(gather_hi(n))).array();
+        F32x4(SSE._mm_set_ps(table[i[3] as usize], table[i[2] as usize], table[i[1] as usize], table[i[0] as usize]))
+    }
+    #[inline(always)]
+    fn from_u(u: U32x4) -> F32x4 {
+        // Signed conversion: lanes below 2^31.
+        F32x4(SSE2._mm_cvtepi32_ps(u.0))
+    }
+    #[inline(always)]
+    fn to_u(self) -> U32x4 {
+        U32x4(SSE2._mm_cvttps_epi32(self.max(F32x4::zero()).0))
+    }
+    #[inline(always)]
+    fn unit(u: U32x4) -> F32x4 {
+        F32x4::from_u(u.shr(8)) * F32x4::c(1.0 / 16_777_216.0)
+    }
     elementary!();
 }
 
@@ -795,5 +863,393 @@ impl Lanes for F32x4 {
             SSE2._mm_set1_epi32(0x3f80_0000),
         );
         (F32x4::from_bits(m), F32x4(SSE2._mm_cvtepi32_ps(e)))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Unsigned 32-bit integer lanes
+
+/// The largest index a gather may use in a table of `len` (> 0) entries: the intrinsics take
+/// signed 32-bit offsets.
+#[inline(always)]
+fn gather_hi(len: usize) -> u32 {
+    (len - 1).min(i32::MAX as usize) as u32
+}
+
+/// Bytes of each 32-bit lane in reverse order, for `pshufb` (the same in every 128-bit lane).
+const BSWAP32: [u32; 4] = [0x0001_0203, 0x0405_0607, 0x0809_0a0b, 0x0c0d_0e0f];
+/// The 16 nibbles bit-reversed, as a `pshufb` table.
+const NIBBLE_REV: [u32; 4] = [0x0c04_0800, 0x0e06_0a02, 0x0d05_0901, 0x0f07_0b03];
+
+macro_rules! int_bitops {
+    ($t:ident, $n:literal, $and:expr, $or:expr, $xor:expr, $ones:expr) => {
+        impl BitAnd for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn bitand(self, o: $t) -> $t {
+                $t($and(self.0, o.0))
+            }
+        }
+        impl BitOr for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn bitor(self, o: $t) -> $t {
+                $t($or(self.0, o.0))
+            }
+        }
+        impl BitXor for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn bitxor(self, o: $t) -> $t {
+                $t($xor(self.0, o.0))
+            }
+        }
+        impl Not for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn not(self) -> $t {
+                $t($xor(self.0, $ones()))
+            }
+        }
+        impl std::fmt::Debug for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.debug_list().entries(self.array()).finish()
+            }
+        }
+        impl $t {
+            #[inline(always)]
+            fn array(self) -> [u32; $n] {
+                // SAFETY: same size, every bit pattern valid.
+                unsafe { std::mem::transmute(self.0) }
+            }
+        }
+    };
+}
+
+/// Sixteen u32 lanes (AVX-512).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct U32x16(__m512i);
+
+int_bitops!(
+    U32x16,
+    16,
+    |a, b| T4.avx512f._mm512_and_si512(a, b),
+    |a, b| T4.avx512f._mm512_or_si512(a, b),
+    |a, b| T4.avx512f._mm512_xor_si512(a, b),
+    || T4.avx512f._mm512_set1_epi32(-1)
+);
+
+impl UInt for U32x16 {
+    type Mask = M16;
+    const LANES: usize = 16;
+    #[inline(always)]
+    fn splat(v: u32) -> U32x16 {
+        U32x16(T4.avx512f._mm512_set1_epi32(v as i32))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> u32 {
+        self.array()[i]
+    }
+    #[inline(always)]
+    fn iota() -> U32x16 {
+        U32x16::load(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15])
+    }
+    #[inline(always)]
+    fn load(s: &[u32]) -> U32x16 {
+        let s = &s[..16];
+        // SAFETY: 16 readable values.
+        U32x16(unsafe { T4.avx512f._mm512_loadu_epi32(s.as_ptr() as *const i32) })
+    }
+    #[inline(always)]
+    fn wrapping_add(self, o: U32x16) -> U32x16 {
+        U32x16(T4.avx512f._mm512_add_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_sub(self, o: U32x16) -> U32x16 {
+        U32x16(T4.avx512f._mm512_sub_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_mul(self, o: U32x16) -> U32x16 {
+        U32x16(T4.avx512f._mm512_mullo_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn shr(self, n: u32) -> U32x16 {
+        U32x16(T4.avx512f._mm512_srl_epi32(self.0, T4.sse2._mm_cvtsi32_si128((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn shl(self, n: u32) -> U32x16 {
+        U32x16(T4.avx512f._mm512_sll_epi32(self.0, T4.sse2._mm_cvtsi32_si128((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn eq(self, o: U32x16) -> M16 {
+        M16(T4.avx512f._mm512_cmpeq_epu32_mask(self.0, o.0))
+    }
+    #[inline(always)]
+    fn lt(self, o: U32x16) -> M16 {
+        M16(T4.avx512f._mm512_cmplt_epu32_mask(self.0, o.0))
+    }
+    #[inline(always)]
+    fn min(self, o: U32x16) -> U32x16 {
+        U32x16(T4.avx512f._mm512_min_epu32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn select(m: M16, a: U32x16, b: U32x16) -> U32x16 {
+        U32x16(T4.avx512f._mm512_mask_blend_epi32(m.0, b.0, a.0))
+    }
+    #[inline(always)]
+    fn gather(table: &[u32], idx: U32x16) -> U32x16 {
+        if table.is_empty() {
+            return U32x16::splat(0);
+        }
+        let i = idx.min(U32x16::splat(gather_hi(table.len())));
+        // SAFETY: every index lies in [0, len) and below 2^31.
+        U32x16(unsafe { T4.avx512f._mm512_i32gather_epi32::<4>(i.0, table.as_ptr() as *const i32) })
+    }
+    #[inline(always)]
+    fn mul_hi(self, o: U32x16) -> U32x16 {
+        // Even lanes' 64-bit products, and odd lanes' (their high halves already in place).
+        let even = T4.avx512f._mm512_mul_epu32(self.0, o.0);
+        let odd = T4.avx512f._mm512_mul_epu32(
+            T4.avx512f._mm512_srli_epi64::<32>(self.0),
+            T4.avx512f._mm512_srli_epi64::<32>(o.0),
+        );
+        U32x16(T4.avx512f._mm512_mask_blend_epi32(0xaaaa, T4.avx512f._mm512_srli_epi64::<32>(even), odd))
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> U32x16 {
+        // Bytes reversed, then each byte's two nibbles looked up in a table of reversed nibbles
+        // and exchanged.
+        let b = T4.avx512bw._mm512_shuffle_epi8(self.0, U32x16::quad(BSWAP32).0);
+        let lut = U32x16::quad(NIBBLE_REV).0;
+        let lo = U32x16(b) & U32x16::splat(0x0f0f_0f0f);
+        let hi = U32x16(b).shr(4) & U32x16::splat(0x0f0f_0f0f);
+        let rl = U32x16(T4.avx512bw._mm512_shuffle_epi8(lut, lo.0));
+        let rh = U32x16(T4.avx512bw._mm512_shuffle_epi8(lut, hi.0));
+        rl.shl(4) | rh
+    }
+}
+
+impl U32x16 {
+    /// Four values repeated in every 128-bit lane.
+    #[inline(always)]
+    fn quad(q: [u32; 4]) -> U32x16 {
+        U32x16(T4.avx512f._mm512_set4_epi32(q[3] as i32, q[2] as i32, q[1] as i32, q[0] as i32))
+    }
+}
+
+/// Eight u32 lanes (AVX2).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct U32x8(__m256i);
+
+int_bitops!(
+    U32x8,
+    8,
+    |a, b| T3.avx2._mm256_and_si256(a, b),
+    |a, b| T3.avx2._mm256_or_si256(a, b),
+    |a, b| T3.avx2._mm256_xor_si256(a, b),
+    || T3.avx._mm256_set1_epi32(-1)
+);
+
+impl UInt for U32x8 {
+    type Mask = M8;
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(v: u32) -> U32x8 {
+        U32x8(T3.avx._mm256_set1_epi32(v as i32))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> u32 {
+        self.array()[i]
+    }
+    #[inline(always)]
+    fn iota() -> U32x8 {
+        U32x8::load(&[0, 1, 2, 3, 4, 5, 6, 7])
+    }
+    #[inline(always)]
+    fn load(s: &[u32]) -> U32x8 {
+        let s = &s[..8];
+        // SAFETY: 8 readable values.
+        U32x8(unsafe { T3.avx._mm256_loadu_si256(s.as_ptr() as *const __m256i) })
+    }
+    #[inline(always)]
+    fn wrapping_add(self, o: U32x8) -> U32x8 {
+        U32x8(T3.avx2._mm256_add_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_sub(self, o: U32x8) -> U32x8 {
+        U32x8(T3.avx2._mm256_sub_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_mul(self, o: U32x8) -> U32x8 {
+        U32x8(T3.avx2._mm256_mullo_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn shr(self, n: u32) -> U32x8 {
+        U32x8(T3.avx2._mm256_srl_epi32(self.0, T3.sse2._mm_cvtsi32_si128((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn shl(self, n: u32) -> U32x8 {
+        U32x8(T3.avx2._mm256_sll_epi32(self.0, T3.sse2._mm_cvtsi32_si128((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn eq(self, o: U32x8) -> M8 {
+        M8(T3.avx._mm256_castsi256_ps(T3.avx2._mm256_cmpeq_epi32(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn lt(self, o: U32x8) -> M8 {
+        // Unsigned order as the signed order of the values with their top bits flipped.
+        let f = U32x8::splat(0x8000_0000);
+        M8(T3.avx._mm256_castsi256_ps(T3.avx2._mm256_cmpgt_epi32((o ^ f).0, (self ^ f).0)))
+    }
+    #[inline(always)]
+    fn min(self, o: U32x8) -> U32x8 {
+        U32x8(T3.avx2._mm256_min_epu32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn select(m: M8, a: U32x8, b: U32x8) -> U32x8 {
+        U32x8(T3.avx2._mm256_blendv_epi8(b.0, a.0, T3.avx._mm256_castps_si256(m.0)))
+    }
+    #[inline(always)]
+    fn gather(table: &[u32], idx: U32x8) -> U32x8 {
+        if table.is_empty() {
+            return U32x8::splat(0);
+        }
+        let i = idx.min(U32x8::splat(gather_hi(table.len())));
+        // SAFETY: every index lies in [0, len) and below 2^31.
+        U32x8(unsafe { T3.avx2._mm256_i32gather_epi32::<4>(table.as_ptr() as *const i32, i.0) })
+    }
+    #[inline(always)]
+    fn mul_hi(self, o: U32x8) -> U32x8 {
+        let even = T3.avx2._mm256_mul_epu32(self.0, o.0);
+        let odd = T3.avx2._mm256_mul_epu32(T3.avx2._mm256_srli_epi64::<32>(self.0), T3.avx2._mm256_srli_epi64::<32>(o.0));
+        U32x8(T3.avx2._mm256_blend_epi32::<0b1010_1010>(T3.avx2._mm256_srli_epi64::<32>(even), odd))
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> U32x8 {
+        let b = U32x8(T3.avx2._mm256_shuffle_epi8(self.0, U32x8::quad(BSWAP32).0));
+        let lut = U32x8::quad(NIBBLE_REV).0;
+        let lo = b & U32x8::splat(0x0f0f_0f0f);
+        let hi = b.shr(4) & U32x8::splat(0x0f0f_0f0f);
+        let rl = U32x8(T3.avx2._mm256_shuffle_epi8(lut, lo.0));
+        let rh = U32x8(T3.avx2._mm256_shuffle_epi8(lut, hi.0));
+        rl.shl(4) | rh
+    }
+}
+
+impl U32x8 {
+    /// Four values repeated in both 128-bit lanes.
+    #[inline(always)]
+    fn quad(q: [u32; 4]) -> U32x8 {
+        U32x8::load(&[q[0], q[1], q[2], q[3], q[0], q[1], q[2], q[3]])
+    }
+}
+
+/// Four u32 lanes (SSE2).
+#[derive(Clone, Copy)]
+#[repr(transparent)]
+pub struct U32x4(__m128i);
+
+int_bitops!(
+    U32x4,
+    4,
+    |a, b| SSE2._mm_and_si128(a, b),
+    |a, b| SSE2._mm_or_si128(a, b),
+    |a, b| SSE2._mm_xor_si128(a, b),
+    || SSE2._mm_set1_epi32(-1)
+);
+
+impl U32x4 {
+    /// The 64-bit products of lanes 0 and 2, and of lanes 1 and 3 (SSE2 has no 32-bit
+    /// multiply of all four lanes).
+    #[inline(always)]
+    fn products(self, o: U32x4) -> (__m128i, __m128i) {
+        let even = SSE2._mm_mul_epu32(self.0, o.0);
+        let odd = SSE2._mm_mul_epu32(SSE2._mm_srli_epi64::<32>(self.0), SSE2._mm_srli_epi64::<32>(o.0));
+        (even, odd)
+    }
+}
+
+impl UInt for U32x4 {
+    type Mask = M4;
+    const LANES: usize = 4;
+    #[inline(always)]
+    fn splat(v: u32) -> U32x4 {
+        U32x4(SSE2._mm_set1_epi32(v as i32))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> u32 {
+        self.array()[i]
+    }
+    #[inline(always)]
+    fn iota() -> U32x4 {
+        U32x4(SSE2._mm_set_epi32(3, 2, 1, 0))
+    }
+    #[inline(always)]
+    fn load(s: &[u32]) -> U32x4 {
+        let s = &s[..4];
+        // SAFETY: 4 readable values.
+        U32x4(unsafe { SSE2._mm_loadu_si128(s.as_ptr() as *const __m128i) })
+    }
+    #[inline(always)]
+    fn wrapping_add(self, o: U32x4) -> U32x4 {
+        U32x4(SSE2._mm_add_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_sub(self, o: U32x4) -> U32x4 {
+        U32x4(SSE2._mm_sub_epi32(self.0, o.0))
+    }
+    #[inline(always)]
+    fn wrapping_mul(self, o: U32x4) -> U32x4 {
+        // The low halves of the four products, back in lane order.
+        let (even, odd) = self.products(o);
+        let e = SSE2._mm_shuffle_epi32::<0b00_00_10_00>(even);
+        let d = SSE2._mm_shuffle_epi32::<0b00_00_10_00>(odd);
+        U32x4(SSE2._mm_unpacklo_epi32(e, d))
+    }
+    #[inline(always)]
+    fn shr(self, n: u32) -> U32x4 {
+        U32x4(SSE2._mm_srl_epi32(self.0, SSE2._mm_cvtsi32_si128((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn shl(self, n: u32) -> U32x4 {
+        U32x4(SSE2._mm_sll_epi32(self.0, SSE2._mm_cvtsi32_si128((n & 31) as i32)))
+    }
+    #[inline(always)]
+    fn eq(self, o: U32x4) -> M4 {
+        M4(SSE2._mm_castsi128_ps(SSE2._mm_cmpeq_epi32(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn lt(self, o: U32x4) -> M4 {
+        let f = U32x4::splat(0x8000_0000);
+        M4(SSE2._mm_castsi128_ps(SSE2._mm_cmplt_epi32((self ^ f).0, (o ^ f).0)))
+    }
+    #[inline(always)]
+    fn min(self, o: U32x4) -> U32x4 {
+        U32x4::select(self.lt(o), self, o)
+    }
+    #[inline(always)]
+    fn select(m: M4, a: U32x4, b: U32x4) -> U32x4 {
+        let m = SSE2._mm_castps_si128(m.0);
+        U32x4(SSE2._mm_or_si128(SSE2._mm_and_si128(m, a.0), SSE2._mm_andnot_si128(m, b.0)))
+    }
+    #[inline(always)]
+    fn gather(table: &[u32], idx: U32x4) -> U32x4 {
+        let n = table.len();
+        if n == 0 {
+            return U32x4::splat(0);
+        }
+        let i = idx.min(U32x4::splat(gather_hi(n))).array();
+        let (a, b, c, d) = (table[i[0] as usize], table[i[1] as usize], table[i[2] as usize], table[i[3] as usize]);
+        U32x4(SSE2._mm_set_epi32(d as i32, c as i32, b as i32, a as i32))
+    }
+    #[inline(always)]
+    fn mul_hi(self, o: U32x4) -> U32x4 {
+        // The high halves of the four products, back in lane order.
+        let (even, odd) = self.products(o);
+        let e = SSE2._mm_shuffle_epi32::<0b00_00_11_01>(even);
+        let d = SSE2._mm_shuffle_epi32::<0b00_00_11_01>(odd);
+        U32x4(SSE2._mm_unpacklo_epi32(e, d))
     }
 }
