@@ -1,8 +1,8 @@
 //! brdfkit-render: pictures of reflection models.
 //!
 //! Spheres under point, directional and environment lights (`scene`, `env`), three integrators
-//! (`render`, with a vectorised path tracer for the scenes it supports, and the random numbers of
-//! `samples`), EXR and PNG output (`image`), labels in a small built-in bitmap font (`font`),
+//! (`render`, written once over the number types of `brdfkit::lanes` and run at every SIMD level,
+//! with the random numbers of `samples`), EXR and PNG output (`image`), labels in a small built-in bitmap font (`font`),
 //! polar plots, curves and half/difference-angle slices (`plot`), and the composite pictures of
 //! the command line: parameter sweeps and the gallery (`compose`).
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` deliberately treats NaN as failing.
@@ -11,18 +11,14 @@ pub mod compose;
 pub mod env;
 pub mod font;
 pub mod image;
-#[cfg(target_arch = "x86_64")]
-mod packet;
 pub mod plot;
 pub mod render;
 pub mod samples;
 pub mod scene;
-#[cfg(target_arch = "x86_64")]
-mod simd;
 
 pub use env::EnvMap;
 pub use image::{Image, ToneMap};
-pub use render::{Integrator, Rendered, Settings, render};
+pub use render::{Integrator, Rendered, Settings, render, render_at, render_scalar};
 pub use scene::{Camera, Light, Scene, Sphere};
 
 /// An error with a one-line, user-facing message.

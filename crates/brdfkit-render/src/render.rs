@@ -1,15 +1,26 @@
 //! The integrators and the tiled, parallel render loop.
 //!
+//! The integrators are written once, generic over the number type of `brdfkit::lanes`: a
+//! packet is `T::LANES` samples of one pixel, traced together (the lanes of a packet hit nearby
+//! points and look up nearby texels). With `T = f64` (one lane) it is the double-precision
+//! reference path (`render_scalar`); with the f32 lanes of a SIMD level (sixteen with AVX-512,
+//! eight with AVX2, four with SSE2 or NEON) it is the vectorised path that `render` runs at
+//! `Level::active()`. Every scene takes it: every material through `Bsdf::eval`, `density` and
+//! `sample`, point and directional lights, environments, and the three integrators. Branches
+//! that depend on a lane are masks and selects; a path ends lane by lane, and a packet goes on
+//! while any of its lanes does.
+//!
 //! Every random number is a function of the seed, the pixel, the sample and the dimension
-//! (`samples`), so an image depends only on the scene, the settings and the seed, never on the
-//! number of threads or the order in which tiles finish.
+//! (`samples`), so an image depends only on the scene, the settings, the seed and the SIMD
+//! level, never on the number of threads or the order in which tiles finish; the levels draw
+//! the same numbers and differ only by rounding.
 
 use crate::Error;
 use crate::image::Image;
 use crate::samples::{BSDF, COMPONENT, LIGHT, PixelKeys, ROULETTE, SampleNumbers, bounce_dim};
-use crate::scene::{Light, Scene, sphere_frame};
-use brdfkit::sampling::power_heuristic;
-use brdfkit::{Rgb, TransportMode, Vec2, Vec3};
+use crate::scene::{LaneFrame, Light, NO_SPHERE, Scene};
+use brdfkit::lanes::{C3, Kernel, Level, Mask, Real, UInt, V3, dispatch};
+use brdfkit::{Bsdf, Rgb, TransportMode};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -117,42 +128,24 @@ pub fn tile_count(width: usize, height: usize) -> usize {
     width.div_ceil(TILE) * height.div_ceil(TILE)
 }
 
-/// Render the scene on the current rayon thread pool. `progress`, when given, is incremented
-/// once per finished tile (`tile_count` in all).
-///
-/// Scenes that the vectorised path integrator supports (an environment without point or
-/// directional lights, Lambertian and GGX microfacet materials) are rendered sixteen samples at
-/// a time in single precision where the CPU has AVX-512; every other scene, and other CPUs,
-/// take the scalar path of `render_scalar`. Both compute the same estimator with the same
-/// random numbers.
+/// Render the scene on the current rayon thread pool, at the SIMD level `Level::active()`
+/// (`BRDFKIT_SIMD`, else the widest this CPU has). `progress`, when given, is incremented once
+/// per finished tile (`tile_count` in all).
 pub fn render(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>) -> Result<Rendered, Error> {
-    render_impl(scene, settings, progress, true)
+    render_at(scene, settings, Level::active(), progress)
 }
 
-/// `render` on the scalar, double-precision path for every scene (the reference of the
-/// vectorised path).
+/// `render` on the scalar, double-precision path (the reference of the vectorised path).
 pub fn render_scalar(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>) -> Result<Rendered, Error> {
-    render_impl(scene, settings, progress, false)
+    render_at(scene, settings, Level::Scalar, progress)
 }
 
-/// Whether `render` takes the vectorised path for this scene on this CPU.
-pub fn is_vectorised(scene: &Scene, settings: &Settings) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        crate::packet::Packet::new(scene, settings).is_some()
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        let _ = (scene, settings);
-        false
-    }
-}
-
-fn render_impl(
+/// `render` at a chosen SIMD level (the scalar level where the CPU lacks it).
+pub fn render_at(
     scene: &Scene,
     settings: &Settings,
+    level: Level,
     progress: Option<&AtomicUsize>,
-    vectorise: bool,
 ) -> Result<Rendered, Error> {
     let (w, h) = (scene.camera.width, scene.camera.height);
     settings.validate(w, h)?;
@@ -164,17 +157,10 @@ fn render_impl(
             return Err(Error::new("every sphere needs a finite centre and a positive radius"));
         }
     }
-    #[cfg(target_arch = "x86_64")]
-    let packet = if vectorise { crate::packet::Packet::new(scene, settings) } else { None };
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = vectorise;
-    let pixel = |x: usize, y: usize| {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(p) = &packet {
-            return p.render_pixel(x, y);
-        }
-        render_pixel(scene, settings, x, y)
-    };
+    if scene.spheres.len() >= NO_SPHERE as usize {
+        return Err(Error::new("too many spheres"));
+    }
+    let ctx = Context::new(scene, settings);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     type Tile = (usize, Vec<[f32; 3]>, Vec<[f32; 3]>);
     let tiles: Vec<Tile> = (0..tx * ty)
@@ -182,15 +168,9 @@ fn render_impl(
         .map(|t| {
             let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
             let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-            let mut mean = Vec::with_capacity((x1 - x0) * (y1 - y0));
-            let mut var = Vec::with_capacity(mean.capacity());
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    let (m, v) = pixel(x, y);
-                    mean.push(m);
-                    var.push(v);
-                }
-            }
+            let mut mean = vec![[0.0f32; 3]; (x1 - x0) * (y1 - y0)];
+            let mut var = mean.clone();
+            dispatch(level, TileKernel { ctx: &ctx, x0, y0, x1, y1, mean: &mut mean, var: &mut var });
             if let Some(p) = progress {
                 p.fetch_add(1, Ordering::Relaxed);
             }
@@ -210,44 +190,6 @@ fn render_impl(
     Ok(Rendered { image, variance })
 }
 
-/// The mean and the variance of the mean of one pixel's samples.
-fn render_pixel(scene: &Scene, settings: &Settings, x: usize, y: usize) -> ([f32; 3], [f32; 3]) {
-    let cam = &scene.camera;
-    let index = (y * cam.width + x) as u64;
-    let keys = PixelKeys::new(settings.seed, index);
-    let n = settings.spp;
-    let mut sum = [0.0f64; 3];
-    let mut sum2 = [0.0f64; 3];
-    let side = (n as f64).sqrt().ceil() as usize;
-    // The pixel position and the first light and BSDF samples are stratified (scrambled
-    // Sobol' points, see `samples`) unless independent samples are asked for.
-    let stratified = settings.stratify && n > 1;
-    for i in 0..n {
-        let s = SampleNumbers::new(keys, i as u32, n as u32, stratified);
-        let (jx, jy) = if settings.integrator == Integrator::Local {
-            // A fixed grid of positions: the centre for one sample.
-            let (a, b) = (i % side, i / side);
-            let rows = n.div_ceil(side);
-            ((a as f64 + 0.5) / side as f64, (b as f64 + 0.5) / rows as f64)
-        } else {
-            s.get_2d(0)
-        };
-        let d = cam.ray_direction(x as f64 + jx, y as f64 + jy);
-        let l = match settings.integrator {
-            Integrator::Local => li_local(scene, cam.position, d),
-            Integrator::Direct => li_path(scene, cam.position, d, 2, &s),
-            Integrator::Path => li_path(scene, cam.position, d, settings.max_depth, &s),
-        };
-        // A non-finite sample (which the models avoid) would poison the pixel: count it as zero.
-        let l = if l.is_finite() { l } else { Rgb::ZERO };
-        for c in 0..3 {
-            sum[c] += l[c];
-            sum2[c] += l[c] * l[c];
-        }
-    }
-    finish_pixel(n, sum, sum2)
-}
-
 /// The mean and the variance of the mean from the sums of `n` samples and of their squares.
 pub(crate) fn finish_pixel(n: usize, sum: [f64; 3], sum2: [f64; 3]) -> ([f32; 3], [f32; 3]) {
     let nf = n as f64;
@@ -261,131 +203,348 @@ pub(crate) fn finish_pixel(n: usize, sum: [f64; 3], sum2: [f64; 3]) -> ([f32; 3]
     (mean, var)
 }
 
-/// The background seen along a camera ray that hits nothing.
-#[inline]
-fn background(scene: &Scene, d: Vec3) -> Rgb {
-    match (&scene.env, scene.show_background) {
-        (Some(env), true) => env.eval(d),
-        _ => Rgb::ZERO,
+/// What the integrators need of the scene and the settings, prepared once per render.
+struct Context<'a> {
+    scene: &'a Scene,
+    integrator: Integrator,
+    spp: usize,
+    /// The longest path, in segments (2 for direct lighting).
+    max_depth: usize,
+    seed: u64,
+    stratified: bool,
+    /// The film: the ray direction through the top-left corner of the image, and the steps
+    /// across one pixel to the right and down (as `Camera::ray_direction`).
+    corner: [f64; 3],
+    step_x: [f64; 3],
+    step_y: [f64; 3],
+    /// Whether some material has a non-delta lobe (else no light is sampled).
+    any_smooth: bool,
+    /// The lights, directions of directional lights normalised.
+    lights: Vec<Light>,
+    /// Ambient term of local shading per material.
+    ambient: Vec<Rgb>,
+}
+
+impl<'a> Context<'a> {
+    fn new(scene: &'a Scene, settings: &Settings) -> Context<'a> {
+        let cam = &scene.camera;
+        let (w, h) = (cam.width as f64, cam.height as f64);
+        let right = cam.right * (cam.tan_half_fov * w / h);
+        let up = cam.up * cam.tan_half_fov;
+        let v = |v: brdfkit::Vec3| [v.x, v.y, v.z];
+        let lights = scene
+            .lights
+            .iter()
+            .map(|l| match *l {
+                Light::Directional { direction, irradiance } => {
+                    Light::Directional { direction: direction.normalize_or_zero(), irradiance }
+                }
+                l => l,
+            })
+            .collect();
+        Context {
+            scene,
+            integrator: settings.integrator,
+            spp: settings.spp,
+            max_depth: if settings.integrator == Integrator::Direct { 2 } else { settings.max_depth },
+            seed: settings.seed,
+            stratified: settings.stratify && settings.spp > 1,
+            corner: v(cam.forward - right + up),
+            step_x: v(right * (2.0 / w)),
+            step_y: v(-up * (2.0 / h)),
+            any_smooth: scene.materials.iter().any(|m| m.flags().has_non_specular()),
+            lights,
+            ambient: scene.materials.iter().map(|m| m.ambient() * scene.ambient).collect(),
+        }
     }
 }
 
-/// Local shading of the first hit.
-fn li_local(scene: &Scene, o: Vec3, d: Vec3) -> Rgb {
-    let Some(hit) = scene.intersect(o, d, f64::INFINITY, None) else {
-        return background(scene, d);
-    };
-    let bsdf = &scene.materials[scene.spheres[hit.sphere].material];
-    let frame = sphere_frame(hit.normal);
-    let wo = frame.to_local(-d);
-    let mut l = bsdf.ambient() * scene.ambient;
-    for light in &scene.lights {
-        let (wi, e) = match *light {
-            Light::Point { position, intensity } => {
-                let to = position - hit.point;
-                let r2 = to.length_squared();
-                (to / r2.sqrt(), intensity / r2)
+/// The pixels of one tile at one level.
+struct TileKernel<'a> {
+    ctx: &'a Context<'a>,
+    x0: usize,
+    y0: usize,
+    x1: usize,
+    y1: usize,
+    mean: &'a mut [[f32; 3]],
+    var: &'a mut [[f32; 3]],
+}
+
+impl Kernel for TileKernel<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Real>(self) {
+        let mut k = 0;
+        for y in self.y0..self.y1 {
+            for x in self.x0..self.x1 {
+                let (m, v) = render_pixel::<T>(self.ctx, x, y);
+                self.mean[k] = m;
+                self.var[k] = v;
+                k += 1;
             }
-            Light::Directional { direction, irradiance } => (direction, irradiance),
+        }
+    }
+}
+
+/// The mean and the variance of the mean of one pixel's samples, `T::LANES` at a time.
+#[inline(always)]
+fn render_pixel<T: Real>(ctx: &Context, x: usize, y: usize) -> ([f32; 3], [f32; 3]) {
+    let cam = &ctx.scene.camera;
+    let keys = PixelKeys::new(ctx.seed, (y * cam.width + x) as u64);
+    let n = ctx.spp;
+    let mut sum = [0.0f64; 3];
+    let mut sum2 = [0.0f64; 3];
+    // The film position of the pixel's corner.
+    let corner = V3::<T>::c(
+        ctx.corner[0] + ctx.step_x[0] * x as f64 + ctx.step_y[0] * y as f64,
+        ctx.corner[1] + ctx.step_x[1] * x as f64 + ctx.step_y[1] * y as f64,
+        ctx.corner[2] + ctx.step_x[2] * x as f64 + ctx.step_y[2] * y as f64,
+    );
+    let step_x = V3::<T>::c(ctx.step_x[0], ctx.step_x[1], ctx.step_x[2]);
+    let step_y = V3::<T>::c(ctx.step_y[0], ctx.step_y[1], ctx.step_y[2]);
+    let origin = V3::<T>::c(cam.position.x, cam.position.y, cam.position.z);
+    // Local shading's fixed grid of positions (the centre for one sample).
+    let side = (n as f64).sqrt().ceil();
+    let rows = (n as f64 / side).ceil();
+    let mut base = 0usize;
+    while base < n {
+        let idx = T::U::iota().wrapping_add(T::U::splat(base as u32));
+        let valid = idx.lt(T::U::splat(n as u32));
+        // Padding lanes past the last sample repeat it, and are not counted.
+        let i = idx.min(T::U::splat(n as u32 - 1));
+        let s = SampleNumbers::new(keys, i, n as u32, ctx.stratified);
+        let (jx, jy) = if ctx.integrator == Integrator::Local {
+            // Row b = floor((i + 1/2) / side) is exact: the quotient is at least 1 / (2 side)
+            // away from an integer.
+            let fi = T::from_u(i);
+            let b = ((fi + T::c(0.5)) * T::c(1.0 / side)).floor();
+            let a = b.mul_add(T::c(-side), fi);
+            ((a + T::c(0.5)) * T::c(1.0 / side), (b + T::c(0.5)) * T::c(1.0 / rows))
+        } else {
+            let (a, b) = s.get_2d(0);
+            (T::unit(a), T::unit(b))
         };
-        let wi_l = frame.to_local(wi);
-        if wi_l.z <= 0.0 {
+        let d = (corner + step_x * jx + step_y * jy).normalize();
+        let l = match ctx.integrator {
+            Integrator::Local => li_local(ctx, origin, d, valid),
+            Integrator::Direct | Integrator::Path => li_path(ctx, origin, d, &s, valid),
+        };
+        // A non-finite sample (which the models avoid) would poison the pixel: count it as zero.
+        let l = l.keep(valid & l.is_finite());
+        let lanes = (n - base).min(T::LANES);
+        for lane in 0..lanes {
+            for c in 0..3 {
+                let v = l.0[c].lane(lane);
+                sum[c] += v;
+                sum2[c] += v * v;
+            }
+        }
+        base += T::LANES;
+    }
+    finish_pixel(n, sum, sum2)
+}
+
+/// The background seen along camera rays that hit nothing.
+#[inline(always)]
+fn background<T: Real>(scene: &Scene, d: V3<T>) -> C3<T> {
+    match (&scene.env, scene.show_background) {
+        (Some(env), true) => env.eval_lanes(d),
+        _ => C3::zero(),
+    }
+}
+
+/// The lanes of `active` whose hit has material `k` (all of them in a scene of one material).
+#[inline(always)]
+fn with_material<T: Real>(scene: &Scene, material: T::U, k: usize, active: T::Mask) -> T::Mask {
+    if scene.materials.len() == 1 { active } else { active & material.eq(T::U::splat(k as u32)) }
+}
+
+/// The direction towards a light from points `p`, the irradiance it gives a surface facing it,
+/// and its distance.
+#[inline(always)]
+fn light_at<T: Real>(light: &Light, p: V3<T>) -> (V3<T>, C3<T>, T) {
+    match *light {
+        Light::Point { position, intensity } => {
+            let to = V3::c(position.x, position.y, position.z) - p;
+            let r2 = to.length_squared();
+            let r = r2.sqrt();
+            (to * r.recip(), C3::c(intensity) * r2.recip(), r)
+        }
+        Light::Directional { direction, irradiance } => {
+            (V3::c(direction.x, direction.y, direction.z), C3::c(irradiance), T::c(f64::INFINITY))
+        }
+    }
+}
+
+/// Local shading of the first hit: ka Ia + the sum over lights of f cos(theta_i) E, unshadowed.
+#[inline(always)]
+fn li_local<T: Real>(ctx: &Context, o: V3<T>, d: V3<T>, active: T::Mask) -> C3<T> {
+    let scene = ctx.scene;
+    let hit = scene.intersect_lanes(o, d, T::c(f64::INFINITY), T::U::splat(NO_SPHERE), active);
+    let mut l = background(scene, d).keep(active & !hit.hit);
+    if hit.hit.none() {
+        return l;
+    }
+    let frame = LaneFrame::sphere(hit.normal);
+    let wo = frame.to_local(-d);
+    for (k, bsdf) in scene.materials.iter().enumerate() {
+        let mk = with_material::<T>(scene, hit.material, k, hit.hit);
+        if mk.none() {
             continue;
         }
-        l += bsdf.f(wo, wi_l, TransportMode::Radiance) * e * wi_l.z;
+        let mut lk = C3::c(ctx.ambient[k]);
+        for light in &ctx.lights {
+            let (wi, e, _) = light_at(light, hit.point);
+            let wi_l = frame.to_local(wi);
+            let lit = mk & wi_l.z.gt(T::zero());
+            if lit.any() {
+                lk += (bsdf.eval(wo, wi_l, TransportMode::Radiance) * e * wi_l.z).keep(lit);
+            }
+        }
+        l = C3::select(mk, lk, l);
     }
     l
 }
 
-/// Path tracing with next-event estimation: radiance along the camera ray `o + t d`.
-fn li_path(scene: &Scene, o: Vec3, d: Vec3, max_depth: usize, sampler: &SampleNumbers) -> Rgb {
-    let mut l = Rgb::ZERO;
-    let mut beta = Rgb::ONE;
+/// Path tracing with next-event estimation: radiance along the camera rays `o + t d` of the
+/// lanes `active`, with the random numbers `s` of their samples.
+#[inline(always)]
+fn li_path<T: Real>(ctx: &Context, o: V3<T>, d: V3<T>, s: &SampleNumbers<T::U>, active: T::Mask) -> C3<T> {
+    let scene = ctx.scene;
+    let mut l = C3::zero();
+    let mut beta = C3::splat(T::one());
     let (mut o, mut d) = (o, d);
-    let mut skip = None;
-    // Segments traced before the current ray, the density of the BSDF sample that produced it,
-    // and whether that sample was a delta lobe.
+    let mut skip = T::U::splat(NO_SPHERE);
+    let mut active = active;
+    // The density of the BSDF sample that produced the current ray, and whether it was a delta
+    // lobe (the camera ray counts as one).
+    let mut prev_pdf = T::zero();
+    let mut prev_delta = T::Mask::splat(true);
+    // Segments traced before the current ray (the same in every lane).
     let mut depth = 0usize;
-    let mut prev_pdf = 0.0;
-    let mut prev_delta = true;
     loop {
-        let Some(hit) = scene.intersect(o, d, f64::INFINITY, skip) else {
+        let hit = scene.intersect_lanes(o, d, T::c(f64::INFINITY), skip, active);
+        let miss = active & !hit.hit;
+        if miss.any() {
             if depth == 0 {
-                l += background(scene, d);
+                l += background(scene, d).keep(miss);
             } else if let Some(env) = &scene.env {
-                let (le, pdf_l) = env.eval_pdf(d);
-                let w = if prev_delta { 1.0 } else { power_heuristic(1.0, prev_pdf, 1.0, pdf_l) };
-                l += beta * le * w;
+                let (le, pdf_l) = env.eval_pdf_lanes(d);
+                // The power heuristic against the light sample's density.
+                let p2 = prev_pdf * prev_pdf;
+                let w = T::select(prev_delta, T::one(), (p2 / pdf_l.mul_add(pdf_l, p2)).finite_or_zero());
+                l += (beta * le * w).keep(miss);
             }
-            break;
-        };
-        if depth + 1 >= max_depth {
+        }
+        active = active & hit.hit;
+        if depth + 1 >= ctx.max_depth || active.none() {
             break;
         }
-        let bsdf = &scene.materials[scene.spheres[hit.sphere].material];
-        let frame = sphere_frame(hit.normal);
+        let frame = LaneFrame::sphere(hit.normal);
         let wo = frame.to_local(-d);
         let dims = bounce_dim(depth);
-        let u_light = {
-            let (a, b) = sampler.get_2d(dims + LIGHT);
-            Vec2::new(a, b)
-        };
-        if bsdf.flags().has_non_specular() {
-            // Environment sample.
-            if let Some(env) = &scene.env
-                && let Some((wi, le, pdf_l)) = env.sample(u_light)
-            {
-                let wi_l = frame.to_local(wi);
-                let f = bsdf.f(wo, wi_l, TransportMode::Radiance);
-                if !f.is_black() && !scene.occluded(hit.point, wi, f64::INFINITY, Some(hit.sphere)) {
-                    let pdf_b = bsdf.pdf(wo, wi_l);
-                    let w = power_heuristic(1.0, pdf_l, 1.0, pdf_b);
-                    l += beta * f * le * (wi_l.z.abs() * w / pdf_l);
-                }
+        // Next-event estimation: one environment sample and every point or directional light,
+        // with their shadow rays, shared by the materials.
+        let env_sample = match &scene.env {
+            Some(env) if ctx.any_smooth => {
+                let (a, b) = s.get_2d(dims + LIGHT);
+                let es = env.sample_lanes::<T>(a, b);
+                let ok = active & es.ok;
+                let blocked = scene.occluded_lanes(hit.point, es.dir, T::c(f64::INFINITY), hit.sphere, ok);
+                Some((es, ok & !blocked))
             }
-            // Point and directional lights (delta lights: no MIS).
-            for light in &scene.lights {
-                let (wi, e, dist) = match *light {
-                    Light::Point { position, intensity } => {
-                        let to = position - hit.point;
-                        let r2 = to.length_squared();
-                        let r = r2.sqrt();
-                        (to / r, intensity / r2, r)
+            _ => None,
+        };
+        let uc = T::unit(s.get(dims + COMPONENT));
+        let (b0, b1) = s.get_2d(dims + BSDF);
+        let u = [T::unit(b0), T::unit(b1)];
+        let mut next_d = d;
+        let mut next_pdf = prev_pdf;
+        let mut next_delta = prev_delta;
+        let mut alive = T::Mask::splat(false);
+        for (k, bsdf) in scene.materials.iter().enumerate() {
+            let mk = with_material::<T>(scene, hit.material, k, active);
+            if mk.none() {
+                continue;
+            }
+            if bsdf.flags().has_non_specular() {
+                if let Some((es, ok)) = &env_sample {
+                    let lk = mk & *ok;
+                    if lk.any() {
+                        l += env_light(bsdf, &frame, wo, es, beta, lk);
                     }
-                    Light::Directional { direction, irradiance } => (direction, irradiance, f64::INFINITY),
-                };
-                let wi_l = frame.to_local(wi);
-                let f = bsdf.f(wo, wi_l, TransportMode::Radiance);
-                if !f.is_black() && !scene.occluded(hit.point, wi, dist, Some(hit.sphere)) {
-                    l += beta * f * e * wi_l.z.abs();
+                }
+                for light in &ctx.lights {
+                    l += delta_light(scene, bsdf, &frame, wo, light, &hit, beta, mk);
                 }
             }
+            let sm = bsdf.sample(wo, uc, u, TransportMode::Radiance);
+            let ok = mk & sm.valid;
+            beta = C3::select(mk, beta * sm.weight(), beta);
+            next_d = V3::select(ok, frame.to_world(sm.wi).normalize(), next_d);
+            next_pdf = T::select(ok, sm.pdf, next_pdf);
+            next_delta = T::Mask::select_mask(ok, sm.specular, next_delta);
+            alive = alive | ok;
         }
-        let uc = sampler.get_f64(dims + COMPONENT);
-        let u = {
-            let (a, b) = sampler.get_2d(dims + BSDF);
-            Vec2::new(a, b)
-        };
-        let Some(s) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
-            break;
-        };
-        beta *= s.f * (s.wi.z.abs() / s.pdf);
-        if beta.is_black() || !beta.is_finite() {
-            break;
-        }
-        prev_pdf = s.pdf;
-        prev_delta = s.is_specular();
+        // Paths end where sampling failed or the throughput is black or not finite.
+        let [r, g, b] = beta.0;
+        let nonzero = r.gt(T::zero()) | g.gt(T::zero()) | b.gt(T::zero());
+        active = active & alive & beta.is_finite() & nonzero;
         o = hit.point;
-        d = frame.to_world(s.wi).normalize();
-        skip = Some(hit.sphere);
+        d = next_d;
+        skip = hit.sphere;
+        prev_pdf = next_pdf;
+        prev_delta = next_delta;
         depth += 1;
-        if depth >= 5 {
-            let q = beta.max_component().min(0.95);
-            if sampler.get_f64(dims + ROULETTE) >= q {
-                break;
-            }
-            beta /= q;
+        if depth >= 5 && active.any() {
+            let q = r.max(g).max(b).min(T::c(0.95));
+            let u = T::unit(s.get(dims + ROULETTE));
+            active = active & u.lt(q);
+            beta = C3::select(active, beta * q.recip(), beta);
+        }
+        if active.none() {
+            break;
         }
     }
     l
+}
+
+/// The environment sample `es` seen through `bsdf` in the lanes `m`, weighted against BSDF
+/// sampling by the power heuristic: beta f Le |cos| w / pdf_l with w = pdf_l^2 / (pdf_l^2 +
+/// pdf_b^2).
+#[inline(always)]
+fn env_light<T: Real>(
+    bsdf: &Bsdf,
+    frame: &LaneFrame<T>,
+    wo: V3<T>,
+    es: &crate::env::EnvSample<T>,
+    beta: C3<T>,
+    m: T::Mask,
+) -> C3<T> {
+    let wi = frame.to_local(es.dir);
+    let f = bsdf.eval(wo, wi, TransportMode::Radiance);
+    let pdf_b = bsdf.density(wo, wi);
+    let g = (wi.z.abs() * es.pdf / es.pdf.mul_add(es.pdf, pdf_b * pdf_b)).finite_or_zero();
+    (beta * f * es.le * g).keep(m)
+}
+
+/// A point or directional light seen through `bsdf` in the lanes `m` where it is not shadowed
+/// (a delta light: no MIS).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn delta_light<T: Real>(
+    scene: &Scene,
+    bsdf: &Bsdf,
+    frame: &LaneFrame<T>,
+    wo: V3<T>,
+    light: &Light,
+    hit: &crate::scene::Hits<T>,
+    beta: C3<T>,
+    m: T::Mask,
+) -> C3<T> {
+    let (wi, e, dist) = light_at(light, hit.point);
+    let wi_l = frame.to_local(wi);
+    let f = bsdf.eval(wo, wi_l, TransportMode::Radiance);
+    let lit = m & !scene.occluded_lanes(hit.point, wi, dist, hit.sphere, m);
+    (beta * f * e * wi_l.z.abs()).keep(lit)
 }

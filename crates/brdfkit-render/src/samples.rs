@@ -15,6 +15,11 @@
 //! single dimensions (component choice, Russian roulette) are scrambled van der Corput points.
 //! Each pair and each single dimension has its own scramble and its own random permutation of
 //! the sample indices, so that they are uncorrelated (the "padding" of Kollig & Keller 2002).
+//!
+//! Everything is written once over integer lanes (`brdfkit::lanes::UInt`): `u32` for one
+//! sample, or the integer lanes of a SIMD level for a packet of samples of one pixel.
+
+use brdfkit::lanes::{Mask, UInt};
 
 /// First dimension of bounce `b`.
 #[inline]
@@ -29,15 +34,14 @@ pub const BSDF: u32 = 3;
 pub const ROULETTE: u32 = 5;
 
 /// A 32-bit integer hash with full avalanche (multiply-xorshift; the constants are those of
-/// C. Wellons' "lowbias32").
-#[inline]
-pub const fn mix32(mut x: u32) -> u32 {
-    x ^= x >> 16;
-    x = x.wrapping_mul(0x7feb_352d);
-    x ^= x >> 15;
-    x = x.wrapping_mul(0x846c_a68b);
-    x ^= x >> 16;
-    x
+/// C. Wellons' "lowbias32"), lane by lane.
+#[inline(always)]
+pub fn mix32<U: UInt>(x: U) -> U {
+    let x = x ^ x.shr(16);
+    let x = x.wrapping_mul(U::splat(0x7feb_352d));
+    let x = x ^ x.shr(15);
+    let x = x.wrapping_mul(U::splat(0x846c_a68b));
+    x ^ x.shr(16)
 }
 
 /// A 64-bit hash (the SplitMix64 finaliser).
@@ -85,25 +89,25 @@ impl PixelKeys {
     }
 
     /// The per-sample half of an independent number (shared by all dimensions of a sample).
-    #[inline]
-    pub fn sample_hash(&self, i: u32) -> u32 {
-        mix32(i ^ self.k1)
+    #[inline(always)]
+    pub fn sample_hash<U: UInt>(&self, i: U) -> U {
+        mix32(i ^ U::splat(self.k1))
     }
 
     /// An independent 32-bit number for sample `i` (through `sample_hash`) and dimension `d`.
-    #[inline]
-    pub fn independent(&self, sample_hash: u32, d: u32) -> u32 {
-        mix32(sample_hash.wrapping_add(d.wrapping_mul(DIM_STEP)) ^ self.k2)
+    #[inline(always)]
+    pub fn independent<U: UInt>(&self, sample_hash: U, d: u32) -> U {
+        mix32(sample_hash.wrapping_add(U::splat(d.wrapping_mul(DIM_STEP))) ^ U::splat(self.k2))
     }
 
     /// Key of the index permutation of the stratified dimension(s) starting at `d`.
-    #[inline]
+    #[inline(always)]
     pub fn perm_key(&self, d: u32) -> u32 {
         mix32(self.k1 ^ mix32(d.wrapping_mul(DIM_STEP) ^ 0x3c6e_f372))
     }
 
     /// Seed of the digit scramble of stratified dimension `d`.
-    #[inline]
+    #[inline(always)]
     pub fn scramble_seed(&self, d: u32) -> u32 {
         mix32(self.k2 ^ mix32(d.wrapping_mul(DIM_STEP) ^ 0xa54f_f53a))
     }
@@ -117,76 +121,81 @@ pub fn index_bits(n: u32) -> u32 {
 
 /// One round of a keyed bijection of [0, 2^bits): odd multiplications and xorshifts modulo
 /// 2^bits, with the key mixed in.
-#[inline]
-pub fn perm_round(mut x: u32, key: u32, bits: u32, mask: u32) -> u32 {
+#[inline(always)]
+pub fn perm_round<U: UInt>(x: U, key: u32, bits: u32, mask: u32) -> U {
     let s = bits.div_ceil(2).max(1);
-    x = (x ^ key) & mask;
-    x = x.wrapping_mul(PERM_MUL[0]) & mask;
-    x ^= x >> s;
-    x = (x.wrapping_add(key >> 8)).wrapping_mul(PERM_MUL[1]) & mask;
-    x ^= x >> s;
-    x = (x ^ (key >> 16)).wrapping_mul(PERM_MUL[2]) & mask;
-    x ^= x >> s;
-    x
+    let m = U::splat(mask);
+    let x = (x ^ U::splat(key)) & m;
+    let x = x.wrapping_mul(U::splat(PERM_MUL[0])) & m;
+    let x = x ^ x.shr(s);
+    let x = x.wrapping_add(U::splat(key >> 8)).wrapping_mul(U::splat(PERM_MUL[1])) & m;
+    let x = x ^ x.shr(s);
+    let x = (x ^ U::splat(key >> 16)).wrapping_mul(U::splat(PERM_MUL[2])) & m;
+    x ^ x.shr(s)
 }
 
 /// Element `i` of a random permutation of [0, n) chosen by `key` (a keyed bijection of the
-/// enclosing power of two, iterated until it falls below n).
-#[inline]
-pub fn permute(i: u32, n: u32, key: u32) -> u32 {
+/// enclosing power of two, iterated until it falls below n: cycle walking), lane by lane.
+/// Every lane must hold an index below `n` (a cycle through a larger one may never fall below).
+#[inline(always)]
+pub fn permute<U: UInt>(i: U, n: u32, key: u32) -> U {
     let bits = index_bits(n);
     if bits == 0 {
-        return 0;
+        return U::splat(0);
     }
     let mask = if bits >= 32 { u32::MAX } else { (1u32 << bits) - 1 };
-    let mut x = i;
-    loop {
-        x = perm_round(x, key, bits, mask);
-        if x < n {
-            return x;
-        }
+    let nn = U::splat(n);
+    let mut x = perm_round(i, key, bits, mask);
+    let mut pending = !x.lt(nn);
+    while pending.any() {
+        x = U::select(pending, perm_round(x, key, bits, mask), x);
+        pending = !x.lt(nn);
     }
+    x
 }
 
 /// Nested uniform scramble of a bit-reversed 32-bit fraction, returned in the natural order:
 /// digit k of the result (from the most significant) is digit k of the input flipped by a
 /// random function of the digits above it.
-#[inline]
-pub fn owen_scramble_rev(mut x: u32, seed: u32) -> u32 {
-    x = x.wrapping_add(seed);
-    x ^= x.wrapping_mul(OWEN_MUL[0]);
-    x = x.wrapping_add(seed.rotate_left(13) | 1);
-    x ^= x.wrapping_mul(OWEN_MUL[1]);
-    x ^= x.wrapping_mul(OWEN_MUL[2]);
+#[inline(always)]
+pub fn owen_scramble_rev<U: UInt>(x: U, seed: u32) -> U {
+    let x = x.wrapping_add(U::splat(seed));
+    let x = x ^ x.wrapping_mul(U::splat(OWEN_MUL[0]));
+    let x = x.wrapping_add(U::splat(seed.rotate_left(13) | 1));
+    let x = x ^ x.wrapping_mul(U::splat(OWEN_MUL[1]));
+    let x = x ^ x.wrapping_mul(U::splat(OWEN_MUL[2]));
     x.reverse_bits()
 }
 
-/// Bit-reversed second Sobol' coordinate of index `j`.
-#[inline]
-pub fn sobol1_rev(j: u32) -> u32 {
-    let mut x = 0;
-    let mut j = j;
+/// Bit-reversed second Sobol' coordinate of indices `j` below 2^bits: the XOR of the direction
+/// numbers of j's set bits.
+#[inline(always)]
+pub fn sobol1_rev<U: UInt>(j: U, bits: u32) -> U {
+    let mut x = U::splat(0);
+    let one = U::splat(1);
     let mut k = 0;
-    while j != 0 {
-        if j & 1 != 0 {
-            x ^= SOBOL1_REV[k];
-        }
-        j >>= 1;
+    while k < bits {
+        // All ones where bit k of j is set.
+        let set = U::splat(0).wrapping_sub(j.shr(k) & one);
+        x = x ^ (set & U::splat(SOBOL1_REV[k as usize]));
         k += 1;
     }
     x
 }
 
 /// Stratified 2D sample `i` of `n` for the dimension pair starting at `d`.
-#[inline]
-pub fn stratified_2d(keys: &PixelKeys, i: u32, n: u32, d: u32) -> (u32, u32) {
+#[inline(always)]
+pub fn stratified_2d<U: UInt>(keys: &PixelKeys, i: U, n: u32, d: u32) -> (U, U) {
     let j = permute(i, n, keys.perm_key(d));
-    (owen_scramble_rev(j, keys.scramble_seed(d)), owen_scramble_rev(sobol1_rev(j), keys.scramble_seed(d + 1)))
+    (
+        owen_scramble_rev(j, keys.scramble_seed(d)),
+        owen_scramble_rev(sobol1_rev(j, index_bits(n)), keys.scramble_seed(d + 1)),
+    )
 }
 
 /// Stratified 1D sample `i` of `n` for dimension `d`.
-#[inline]
-pub fn stratified_1d(keys: &PixelKeys, i: u32, n: u32, d: u32) -> u32 {
+#[inline(always)]
+pub fn stratified_1d<U: UInt>(keys: &PixelKeys, i: U, n: u32, d: u32) -> U {
     let j = permute(i, n, keys.perm_key(d));
     owen_scramble_rev(j, keys.scramble_seed(d))
 }
@@ -195,12 +204,6 @@ pub fn stratified_1d(keys: &PixelKeys, i: u32, n: u32, d: u32) -> u32 {
 #[inline]
 pub fn to_f64(x: u32) -> f64 {
     x as f64 * (1.0 / 4_294_967_296.0)
-}
-
-/// A 32-bit number as a float in [0, 1) (its 24 leading bits).
-#[inline]
-pub fn to_f32(x: u32) -> f32 {
-    (x >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
 /// How a dimension is stratified.
@@ -227,25 +230,27 @@ pub const fn stratum(d: u32) -> Stratum {
     }
 }
 
-/// The random numbers of one sample of one pixel.
+/// The random numbers of samples of one pixel, a sample a lane (`U = u32` for one sample).
 #[derive(Clone, Copy, Debug)]
-pub struct SampleNumbers {
+pub struct SampleNumbers<U> {
     keys: PixelKeys,
-    i: u32,
+    i: U,
     n: u32,
-    hash: u32,
+    hash: U,
     stratified: bool,
 }
 
-impl SampleNumbers {
-    /// Sample `i` of `n` of the pixel with `keys`; `stratified` selects stratified dimensions.
-    pub fn new(keys: PixelKeys, i: u32, n: u32, stratified: bool) -> SampleNumbers {
+impl<U: UInt> SampleNumbers<U> {
+    /// Samples `i` of `n` (every lane below `n`) of the pixel with `keys`; `stratified`
+    /// selects stratified dimensions.
+    #[inline(always)]
+    pub fn new(keys: PixelKeys, i: U, n: u32, stratified: bool) -> SampleNumbers<U> {
         SampleNumbers { keys, i, n, hash: keys.sample_hash(i), stratified }
     }
 
-    /// Dimension `d` as a 32-bit number.
-    #[inline]
-    pub fn get(&self, d: u32) -> u32 {
+    /// Dimension `d` as 32-bit numbers.
+    #[inline(always)]
+    pub fn get(&self, d: u32) -> U {
         if !self.stratified {
             return self.keys.independent(self.hash, d);
         }
@@ -256,20 +261,20 @@ impl SampleNumbers {
         }
     }
 
+    /// Dimensions `d`, `d + 1`, computed together when they are a stratified pair.
+    #[inline(always)]
+    pub fn get_2d(&self, d: u32) -> (U, U) {
+        if self.stratified && stratum(d) == Stratum::First {
+            return stratified_2d(&self.keys, self.i, self.n, d);
+        }
+        (self.get(d), self.get(d + 1))
+    }
+}
+
+impl SampleNumbers<u32> {
     /// Dimension `d` in [0, 1).
-    #[inline]
     pub fn get_f64(&self, d: u32) -> f64 {
         to_f64(self.get(d))
-    }
-
-    /// Dimensions `d`, `d + 1` in [0, 1)^2, computed together when they are a stratified pair.
-    #[inline]
-    pub fn get_2d(&self, d: u32) -> (f64, f64) {
-        if self.stratified && stratum(d) == Stratum::First {
-            let (x, y) = stratified_2d(&self.keys, self.i, self.n, d);
-            return (to_f64(x), to_f64(y));
-        }
-        (self.get_f64(d), self.get_f64(d + 1))
     }
 }
 
@@ -283,7 +288,7 @@ mod tests {
             for key in [0u32, 1, 0xdead_beef, 0x1234_5678] {
                 let mut seen = vec![false; n as usize];
                 for i in 0..n {
-                    let p = permute(i, n, key) as usize;
+                    let p = permute::<u32>(i, n, key) as usize;
                     assert!(!seen[p], "n {n} key {key}: {p} twice");
                     seen[p] = true;
                 }
@@ -298,7 +303,7 @@ mod tests {
             let n = 1u32 << m;
             for seed in [3u64, 77] {
                 let keys = PixelKeys::new(seed, 12345);
-                let pts: Vec<(u32, u32)> = (0..n).map(|i| stratified_2d(&keys, i, n, 2)).collect();
+                let pts: Vec<(u32, u32)> = (0..n).map(|i| stratified_2d::<u32>(&keys, i, n, 2)).collect();
                 for a in 0..=m {
                     let mut seen = vec![false; n as usize];
                     for &(x, y) in &pts {
@@ -310,7 +315,7 @@ mod tests {
                     }
                 }
                 let strata: Vec<u32> =
-                    (0..n).map(|i| stratified_1d(&keys, i, n, bounce_dim(1) + ROULETTE) >> (32 - m)).collect();
+                    (0..n).map(|i| stratified_1d::<u32>(&keys, i, n, bounce_dim(1) + ROULETTE) >> (32 - m)).collect();
                 let mut sorted = strata.clone();
                 sorted.sort();
                 assert_eq!(sorted, (0..n).collect::<Vec<_>>());
@@ -358,7 +363,7 @@ mod tests {
             for d in [0, bounce_dim(0) + LIGHT, bounce_dim(0) + BSDF, bounce_dim(1) + LIGHT, bounce_dim(3) + BSDF] {
                 assert_eq!(stratum(d), Stratum::First);
                 assert_eq!(stratum(d + 1), Stratum::Second);
-                assert_eq!(s.get_2d(d), (s.get_f64(d), s.get_f64(d + 1)), "d {d}");
+                assert_eq!(s.get_2d(d), (s.get(d), s.get(d + 1)), "d {d}");
             }
         }
     }

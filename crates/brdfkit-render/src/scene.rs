@@ -2,6 +2,7 @@
 //! ambient term and an environment map.
 
 use crate::env::EnvMap;
+use brdfkit::lanes::{Mask, Real, UInt, V3};
 use brdfkit::{Bsdf, Frame, Rgb, Vec3};
 use std::sync::Arc;
 
@@ -141,96 +142,159 @@ impl Scene {
         Scene { camera, spheres, materials, lights: Vec::new(), ambient: Rgb::ZERO, env, show_background: true }
     }
 
-    /// The nearest hit along `o + t d`, t in (t_min, t_max); `skip` is a sphere that the ray
+    /// The nearest hit along `o + t d`, t in (0, t_max); `skip` is a sphere that the ray
     /// leaves from, intersected exactly at its far side only.
-    #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f64, skip: Option<usize>) -> Option<Hit> {
-        let mut best: Option<(f64, usize)> = None;
-        let mut t_best = t_max;
-        for (i, s) in self.spheres.iter().enumerate() {
-            let oc = o - s.center;
-            let b = oc.dot(d);
-            let t = if Some(i) == skip {
-                // The origin lies on this sphere: the other root is -2 b (for unit d).
-                if b < 0.0 { -2.0 * b } else { continue }
-            } else {
-                let c = oc.length_squared() - s.radius * s.radius;
-                // Stable discriminant (Hearn & Baker / pbrt-v4 style): b^2 - c via the
-                // perpendicular distance.
-                let perp = oc - d * b;
-                let disc = s.radius * s.radius - perp.length_squared();
-                if disc < 0.0 {
-                    continue;
-                }
-                let sq = disc.sqrt();
-                let q = if b > 0.0 { -b - sq } else { -b + sq };
-                let (t0, t1) = {
-                    let a0 = c / q;
-                    if a0 < q { (a0, q) } else { (q, a0) }
-                };
-                if t0 > 1e-9 {
-                    t0
-                } else if t1 > 1e-9 {
-                    t1
-                } else {
-                    continue;
-                }
-            };
-            if t > 0.0 && t < t_best {
-                t_best = t;
-                best = Some((t, i));
-            }
-        }
-        let (t, i) = best?;
-        let s = &self.spheres[i];
-        let point = o + d * t;
-        let normal = (point - s.center) / s.radius;
-        Some(Hit { t, point, normal, sphere: i })
+        let skip = skip.map_or(NO_SPHERE, |s| s as u32);
+        let h = self.intersect_lanes::<f64>(o.into(), d.into(), t_max, skip, true);
+        h.hit.then(|| Hit { t: h.t, point: h.point.into(), normal: h.normal.into(), sphere: h.sphere as usize })
     }
 
     /// Whether anything blocks the segment from `o` (on sphere `skip`, or in free space) along
     /// unit `d` up to distance `t_max`.
-    #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, t_max: f64, skip: Option<usize>) -> bool {
-        self.spheres.iter().enumerate().any(|(i, s)| {
-            let oc = o - s.center;
+        let skip = skip.map_or(NO_SPHERE, |s| s as u32);
+        self.occluded_lanes::<f64>(o.into(), d.into(), t_max, skip, true)
+    }
+
+    /// The nearest hits of the rays `o + t d` (unit `d`) of the lanes `active`, t in
+    /// (0, t_max); `skip` is the sphere each ray leaves from ([`NO_SPHERE`] for none), which it
+    /// can only hit at its far side, at t = -2 (o - c).d.
+    ///
+    /// The roots are found with the stable discriminant r^2 - |oc - (oc.d) d|^2 (the squared
+    /// distance of the centre from the line; Haines et al., "Precision improvements for ray /
+    /// sphere intersection", Ray Tracing Gems, 2019) and the stable quadratic formula.
+    #[inline(always)]
+    pub fn intersect_lanes<T: Real>(&self, o: V3<T>, d: V3<T>, t_max: T, skip: T::U, active: T::Mask) -> Hits<T> {
+        let eps = T::c(1e-9);
+        let mut best_t = t_max;
+        let mut hit = T::Mask::splat(false);
+        let mut sphere = T::U::splat(NO_SPHERE);
+        let mut material = T::U::splat(0);
+        let mut centre = V3::c(0.0, 0.0, 0.0);
+        let mut inv_r = T::zero();
+        for (k, s) in self.spheres.iter().enumerate() {
+            let c = V3::c(s.center.x, s.center.y, s.center.z);
+            let oc = o - c;
             let b = oc.dot(d);
-            if Some(i) == skip {
-                // Leaving the surface: blocked only when heading inwards, by the far side.
-                return b < 0.0 && -2.0 * b < t_max;
-            }
-            let c = oc.length_squared() - s.radius * s.radius;
-            if c > 0.0 && b > 0.0 {
-                // Outside and moving away.
-                return false;
-            }
+            let own = skip.eq(T::U::splat(k as u32));
+            // Leaving this sphere: the other root.
+            let t_own = -(b + b);
+            let r2 = T::c(s.radius * s.radius);
+            let cc = oc.length_squared() - r2;
             let perp = oc - d * b;
-            let disc = s.radius * s.radius - perp.length_squared();
-            if disc < 0.0 {
-                return false;
+            let disc = r2 - perp.length_squared();
+            let sq = disc.safe_sqrt();
+            let q = T::select(b.gt(T::zero()), -b - sq, sq - b);
+            let a0 = cc / q;
+            let (t0, t1) = (a0.min(q), a0.max(q));
+            let t_other = T::select(t0.gt(eps), t0, t1);
+            let other_ok = disc.ge(T::zero()) & t_other.gt(eps);
+            let t = T::select(own, t_own, t_other);
+            let ok = active & ((own & b.lt(T::zero())) | (!own & other_ok));
+            let better = ok & t.gt(T::zero()) & t.lt(best_t);
+            if better.none() {
+                continue;
             }
-            let sq = disc.sqrt();
-            let (t0, t1) = (-b - sq, -b + sq);
-            (t0 > 1e-9 && t0 < t_max) || (t0 <= 1e-9 && t1 > 1e-9 && t1 < t_max)
-        })
+            best_t = T::select(better, t, best_t);
+            hit = hit | better;
+            sphere = T::U::select(better, T::U::splat(k as u32), sphere);
+            material = T::U::select(better, T::U::splat(s.material as u32), material);
+            centre = V3::select(better, c, centre);
+            inv_r = T::select(better, T::c(1.0 / s.radius), inv_r);
+        }
+        let point = o + d * best_t;
+        let normal = ((point - centre) * inv_r).normalize_or(V3::c(0.0, 0.0, 1.0));
+        Hits { hit, t: best_t, point, normal, sphere, material }
+    }
+
+    /// The lanes `active` whose segment from `o` (on sphere `skip`, or [`NO_SPHERE`]) along
+    /// unit `d` is blocked before distance `t_max`.
+    #[inline(always)]
+    pub fn occluded_lanes<T: Real>(&self, o: V3<T>, d: V3<T>, t_max: T, skip: T::U, active: T::Mask) -> T::Mask {
+        let eps = T::c(1e-9);
+        let mut blocked = T::Mask::splat(false);
+        for (k, s) in self.spheres.iter().enumerate() {
+            let oc = o - V3::c(s.center.x, s.center.y, s.center.z);
+            let b = oc.dot(d);
+            let own = skip.eq(T::U::splat(k as u32));
+            // Leaving the surface: blocked only when heading inwards, by the far side.
+            let own_blocked = own & b.lt(T::zero()) & (-(b + b)).lt(t_max);
+            let r2 = T::c(s.radius * s.radius);
+            let cc = oc.length_squared() - r2;
+            // Outside and moving away.
+            let away = cc.gt(T::zero()) & b.gt(T::zero());
+            let perp = oc - d * b;
+            let disc = r2 - perp.length_squared();
+            let sq = disc.safe_sqrt();
+            let (t0, t1) = (-b - sq, sq - b);
+            let crosses = (t0.gt(eps) & t0.lt(t_max)) | (t0.le(eps) & t1.gt(eps) & t1.lt(t_max));
+            let other = !own & !away & disc.ge(T::zero()) & crosses;
+            blocked = blocked | (active & (own_blocked | other));
+        }
+        blocked
+    }
+}
+
+/// The sphere index of "no sphere".
+pub const NO_SPHERE: u32 = u32::MAX;
+
+/// What the rays of a packet hit, lane by lane (meaningful in the lanes `hit`).
+#[derive(Clone, Copy, Debug)]
+pub struct Hits<T: Real> {
+    pub hit: T::Mask,
+    pub t: T,
+    pub point: V3<T>,
+    /// The outward unit normal.
+    pub normal: V3<T>,
+    /// The index of the sphere hit ([`NO_SPHERE`] where none).
+    pub sphere: T::U,
+    /// The index of its material.
+    pub material: T::U,
+}
+
+/// A shading frame over any number type: tangent `s`, bitangent `t`, normal `n`.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneFrame<T: Real> {
+    pub s: V3<T>,
+    pub t: V3<T>,
+    pub n: V3<T>,
+}
+
+impl<T: Real> LaneFrame<T> {
+    /// The shading frame at a point of a sphere with unit outward normal `n`: a tangent along
+    /// the circles of latitude about the world Y axis (the direction of `alpha_x` of anisotropic
+    /// models), Y x n normalised; at the poles, where that vanishes, the world X axis made
+    /// orthogonal to n.
+    #[inline(always)]
+    pub fn sphere(n: V3<T>) -> LaneFrame<T> {
+        let len2 = n.z.mul_add(n.z, n.x * n.x);
+        let ok = len2.gt(T::c(1e-12));
+        let along = V3::new(n.z, T::zero(), -n.x) * len2.max(T::c(1e-30)).sqrt().recip();
+        let pole = (V3::c(1.0, 0.0, 0.0) - n * n.x).normalize_or(V3::c(1.0, 0.0, 0.0));
+        let s = V3::select(ok, along, pole);
+        LaneFrame { s, t: n.cross(s), n }
+    }
+    /// World-space `v` in the frame.
+    #[inline(always)]
+    pub fn to_local(&self, v: V3<T>) -> V3<T> {
+        V3::new(v.dot(self.s), v.dot(self.t), v.dot(self.n))
+    }
+    /// Local `v` in world space.
+    #[inline(always)]
+    pub fn to_world(&self, v: V3<T>) -> V3<T> {
+        self.s * v.x + self.t * v.y + self.n * v.z
     }
 }
 
 /// Distance between neighbouring sphere centres in `Scene::grid`.
 pub const GRID_SPACING: f64 = 2.4;
 
-/// The shading frame at a point of a sphere: the outward normal, and a tangent along the
-/// circles of latitude about the world Y axis (the direction of `alpha_x` of anisotropic models).
-#[inline]
+/// The shading frame at a point of a sphere with outward unit `normal`
+/// ([`LaneFrame::sphere`] for one direction).
 pub fn sphere_frame(normal: Vec3) -> Frame {
-    // Y x n = (n.z, 0, -n.x), already orthogonal to n.
-    let len2 = normal.z * normal.z + normal.x * normal.x;
-    if len2 > 1e-12 {
-        let s = Vec3::new(normal.z, 0.0, -normal.x) / len2.sqrt();
-        Frame { s, t: normal.cross(s), n: normal }
-    } else {
-        Frame::from_normal(normal)
-    }
+    let f = LaneFrame::<f64>::sphere(normal.into());
+    Frame { s: f.s.into(), t: f.t.into(), n: f.n.into() }
 }
 
 #[cfg(test)]

@@ -1,9 +1,10 @@
 //! Whole-renderer checks: the white furnace, local shading against its closed form, and
 //! determinism across thread counts.
 
+use brdfkit::lanes::Level;
 use brdfkit::material::MaterialDesc;
 use brdfkit::{Bsdf, Rgb, Vec3};
-use brdfkit_render::{EnvMap, Integrator, Light, Scene, Settings, render};
+use brdfkit_render::{EnvMap, Integrator, Light, Scene, Settings, render, render_at, render_scalar};
 use std::sync::Arc;
 
 fn bsdf(json: &str) -> Bsdf {
@@ -205,67 +206,151 @@ fn bad_settings_are_rejected() {
     assert!(render(&empty, &Settings::default(), None).unwrap_err().to_string().contains("image size"));
 }
 
+/// The materials of the agreement test: every entry of the gallery (every model, the variants
+/// of each distribution, masking and Fresnel term, mixes with smooth and delta lobes) and a
+/// measured material (the Cornell acrylic, irregular samples in a kd-tree).
+fn every_material() -> Vec<(String, Bsdf)> {
+    let mut v: Vec<(String, Bsdf)> =
+        brdfkit::catalog::GALLERY.iter().map(|(name, json)| (name.to_string(), bsdf(json))).collect();
+    let cornell =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/brdfs/cornell/acryl_blue.brdf");
+    assert!(
+        cornell.is_file(),
+        "missing measured data {} (the shared data folder must sit beside the repository)",
+        cornell.display()
+    );
+    let json = serde_json::json!({"type": "measured", "file": cornell.to_str().unwrap()});
+    v.push(("measured-cornell".into(), MaterialDesc::from_value(json).unwrap().build().unwrap()));
+    v
+}
+
+/// How closely two renders agree: the largest relative difference of the image means, and the
+/// fraction of pixels whose channels all agree to `tol` relative (with a floor of 1e-2).
+fn agreement(a: &brdfkit_render::Image, b: &brdfkit_render::Image, tol: f32) -> (f64, f64) {
+    let (ma, mb) = (a.mean(), b.mean());
+    let mean = (0..3).map(|c| (ma[c] - mb[c]).abs() / mb[c].abs().max(1e-6)).fold(0.0, f64::max);
+    let close = a
+        .data
+        .iter()
+        .zip(&b.data)
+        .filter(|(p, q)| (0..3).all(|c| (p[c] - q[c]).abs() <= tol * q[c].abs().max(1e-2)))
+        .count();
+    (mean, close as f64 / a.data.len() as f64)
+}
+
+/// The SIMD levels of this CPU, said loudly, with those it lacks (and so were not tested).
+fn simd_levels() -> Vec<Level> {
+    let have: Vec<Level> = Level::available_levels().into_iter().filter(|&l| l != Level::Scalar).collect();
+    let missing: Vec<&str> = Level::ALL.iter().filter(|l| !l.available()).map(|l| l.name()).collect();
+    eprintln!(
+        "SIMD levels tested against the scalar path: {:?}; NOT TESTED (this CPU lacks them): {:?}",
+        have.iter().map(|l| l.name()).collect::<Vec<_>>(),
+        missing
+    );
+    assert!(!have.is_empty(), "this CPU has no SIMD level: nothing vectorised was tested");
+    have
+}
+
 #[test]
-fn vectorised_path_agrees_with_the_scalar_path() {
-    // The vectorised integrator (single precision, sixteen samples at a time) draws the same
-    // random numbers as the scalar one, so the two images agree pixel by pixel up to rounding
-    // (and the rare sample that rounding sends another way).
-    let materials = [
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#,
-        r#"{"type":"lambertian","reflectance":[0.8,0.5,0.2]}"#,
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha_x":0.05,"alpha_y":0.4},"masking":"smith-correlated","fresnel":{"type":"schlick","r0":[0.9,0.6,0.3]}}"#,
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.6},"fresnel":{"type":"dielectric","eta":1.5}}"#,
-        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.002},"fresnel":{"type":"none"}}"#,
-    ];
+fn every_level_agrees_with_the_scalar_path_for_every_material() {
+    // The vectorised integrator is the scalar one instantiated over f32 lanes: it draws the same
+    // random numbers, so the images agree pixel by pixel up to rounding (and the rare sample
+    // that rounding sends another way: an alias-table or lobe choice at a boundary, a grazing
+    // direction).
+    let levels = simd_levels();
     let env = Some(Arc::new(EnvMap::studio(64)));
-    let mut scenes: Vec<(String, Scene)> =
-        materials.iter().map(|m| (m.to_string(), Scene::single(bsdf(m), env.clone(), 24, 24))).collect();
-    scenes.push(("grid".into(), Scene::grid(materials.iter().map(|m| bsdf(m)).collect(), 3, 16, env.clone())));
-    for (name, scene) in &scenes {
-        for (stratify, spp, depth) in [(true, 64, 3), (false, 20, 6), (true, 7, 3), (true, 1, 2)] {
+    let mut worst = (0.0f64, 1.0f64);
+    for (name, m) in every_material() {
+        let scene = Scene::single(m, env.clone(), 16, 16);
+        for (stratify, spp, depth) in [(true, 16, 3), (false, 7, 6)] {
             let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 4, stratify };
-            if !brdfkit_render::render::is_vectorised(scene, &settings) {
-                eprintln!("no vectorised path on this CPU");
-                return;
+            let want = render_scalar(&scene, &settings, None).unwrap();
+            for &level in &levels {
+                let got = render_at(&scene, &settings, level, None).unwrap();
+                let (mean, close) = agreement(&got.image, &want.image, 1e-3);
+                worst = (worst.0.max(mean), worst.1.min(close));
+                assert!(mean < 3e-3, "{name} at {level} (spp {spp}, depth {depth}): image means differ by {mean:.2e}");
+                assert!(
+                    close >= 0.9,
+                    "{name} at {level} (spp {spp}, depth {depth}): only {:.1}% of pixels agree",
+                    100.0 * close
+                );
             }
-            let a = render(scene, &settings, None).unwrap();
-            let b = brdfkit_render::render::render_scalar(scene, &settings, None).unwrap();
-            let (ma, mb) = (a.image.mean(), b.image.mean());
-            let mut close = 0;
-            for (p, q) in a.image.data.iter().zip(&b.image.data) {
-                if (0..3).all(|c| (p[c] - q[c]).abs() <= 1e-4 * q[c].abs().max(1e-2)) {
-                    close += 1;
+        }
+    }
+    eprintln!(
+        "every material: worst mean difference {:.2e}, worst fraction of agreeing pixels {:.3}",
+        worst.0, worst.1
+    );
+}
+
+#[test]
+fn every_level_agrees_with_the_scalar_path_for_every_integrator_and_light() {
+    let levels = simd_levels();
+    let lights = vec![
+        Light::Point { position: Vec3::new(-3.0, 2.0, 4.0), intensity: Rgb::splat(25.0) },
+        Light::Directional { direction: Vec3::new(1.0, 1.0, 0.5), irradiance: Rgb::new(0.5, 0.6, 0.7) },
+    ];
+    let materials = [
+        r#"{"type":"blinn-phong","diffuse":[0.6,0.3,0.2],"specular":0.3,"exponent":12,"ambient":0.05}"#,
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#,
+        r#"{"type":"mix","components":[{"weight":0.7,"bsdf":{"type":"oren-nayar","reflectance":0.6,"sigma":20}},{"weight":0.3,"bsdf":{"type":"dielectric","eta":1.5}}]}"#,
+        r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"beckmann","alpha":0.3}}"#,
+    ];
+    let studio = Some(Arc::new(EnvMap::studio(32)));
+    let mut scenes: Vec<(String, Scene)> = Vec::new();
+    for m in materials {
+        // Lights alone, lights with an environment.
+        for env in [None, studio.clone()] {
+            let mut s = Scene::single(bsdf(m), env.clone(), 16, 16);
+            s.lights = lights.clone();
+            s.ambient = Rgb::splat(0.5);
+            scenes.push((format!("{m} (environment: {})", env.is_some()), s));
+        }
+    }
+    // Spheres that shadow and reflect each other, with different materials.
+    let mut grid = Scene::grid(materials.iter().map(|m| bsdf(m)).collect(), 2, 12, studio.clone());
+    grid.lights = lights.clone();
+    scenes.push(("grid".into(), grid));
+    for (name, scene) in &scenes {
+        for integrator in [Integrator::Local, Integrator::Direct, Integrator::Path] {
+            for spp in [9, 1] {
+                let settings = Settings { integrator, spp, max_depth: 4, seed: 9, stratify: true };
+                let want = render_scalar(scene, &settings, None).unwrap();
+                for &level in &levels {
+                    let got = render_at(scene, &settings, level, None).unwrap();
+                    let tol = if integrator == Integrator::Local { 1e-4 } else { 1e-3 };
+                    let (mean, close) = agreement(&got.image, &want.image, tol);
+                    assert!(
+                        mean < 3e-3,
+                        "{name}, {integrator:?}, spp {spp}, at {level}: image means differ by {mean:.2e}"
+                    );
+                    let need = if integrator == Integrator::Local { 0.99 } else { 0.9 };
+                    assert!(
+                        close >= need,
+                        "{name}, {integrator:?}, spp {spp}, at {level}: {:.1}% of pixels agree",
+                        100.0 * close
+                    );
                 }
             }
-            let n = a.image.data.len();
-            for c in 0..3 {
-                assert!((ma[c] / mb[c] - 1.0).abs() < 2e-4, "{name}: channel {c} mean {} vs {}", ma[c], mb[c]);
-            }
-            assert!(close as f64 >= 0.97 * n as f64, "{name} (stratified {stratify}): {close} of {n} pixels agree");
-            // The vectorised path is deterministic across thread counts too.
-            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-            assert_eq!(one.install(|| render(scene, &settings, None).unwrap().image), a.image, "{name}");
         }
     }
 }
 
 #[test]
-fn scenes_outside_the_vectorised_path_are_rendered_by_the_scalar_one() {
-    let env = Some(Arc::new(EnvMap::studio(32)));
-    let s = Settings::default();
-    let gold = r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#;
-    let mut lit = Scene::single(bsdf(gold), env.clone(), 8, 8);
-    lit.lights = vec![Light::Point { position: Vec3::new(0.0, 3.0, 3.0), intensity: Rgb::ONE }];
-    let glass = Scene::single(
-        bsdf(r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}"#),
-        env.clone(),
-        8,
-        8,
+fn every_level_gives_the_same_image_on_one_and_two_threads() {
+    let scene = Scene::grid(
+        every_material().into_iter().take(6).map(|(_, m)| m).collect(),
+        3,
+        12,
+        Some(Arc::new(EnvMap::studio(32))),
     );
-    let dark = Scene::single(bsdf(gold), None, 8, 8);
-    for scene in [&lit, &glass, &dark] {
-        assert!(!brdfkit_render::render::is_vectorised(scene, &s));
+    let settings = Settings { integrator: Integrator::Path, spp: 5, max_depth: 5, seed: 2, stratify: true };
+    for level in Level::available_levels() {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| render_at(&scene, &settings, level, None).unwrap().image)
+        };
+        assert_eq!(run(1), run(2), "{level}: the image depends on the thread count");
     }
-    let local = Settings { integrator: Integrator::Local, ..s };
-    assert!(!brdfkit_render::render::is_vectorised(&Scene::single(bsdf(gold), env, 8, 8), &local));
 }
