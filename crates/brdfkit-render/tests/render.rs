@@ -118,28 +118,32 @@ fn local_shading_matches_the_closed_form() {
         scene.lights = vec![Light::Point { position: light, intensity: Rgb::splat(intensity) }];
         scene.ambient = Rgb::splat(ia);
         let settings = Settings { integrator: Integrator::Local, spp: 1, max_depth: 1, seed: 0, ..Settings::default() };
-        let out = render(&scene, &settings, None).unwrap();
-        let mut lit = 0;
-        for y in 0..40 {
-            for x in 0..40 {
-                let got = out.image.get(x, y);
-                match closed_form(&scene, x, y, light, intensity, ia, params) {
-                    Some(want) => {
-                        if want > 0.0 {
-                            lit += 1;
+        // The f64 reference path to 1e-5, every SIMD level (f32 lanes) to 1e-4 relative.
+        for level in Level::available_levels() {
+            let out = render_at(&scene, &settings, level, None).unwrap();
+            let tol = if level == Level::Scalar { 1e-5 } else { 1e-4 };
+            let mut lit = 0;
+            for y in 0..40 {
+                for x in 0..40 {
+                    let got = out.image.get(x, y);
+                    match closed_form(&scene, x, y, light, intensity, ia, params) {
+                        Some(want) => {
+                            if want > 0.0 {
+                                lit += 1;
+                            }
+                            for c in got {
+                                assert!(
+                                    (c as f64 - want).abs() <= tol * want.max(1e-3),
+                                    "{json} at {level}: pixel ({x}, {y}) {c} vs {want}"
+                                );
+                            }
                         }
-                        for c in got {
-                            assert!(
-                                (c as f64 - want).abs() <= 1e-5 * want.max(1e-3),
-                                "{json}: pixel ({x}, {y}) {c} vs {want}"
-                            );
-                        }
+                        None => assert_eq!(got, [0.0; 3], "background ({x}, {y})"),
                     }
-                    None => assert_eq!(got, [0.0; 3], "background ({x}, {y})"),
                 }
             }
+            assert!(lit > 400, "{json}: {lit} lit pixels");
         }
-        assert!(lit > 400, "{json}: {lit} lit pixels");
     }
 }
 
