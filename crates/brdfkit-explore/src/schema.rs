@@ -310,8 +310,8 @@ mod tests {
             for fl in fields {
                 assert!(catalogue_doc(m.name, fl.name).is_some(), "{}.{} is not in the catalogue", m.name, fl.name);
             }
-            for (k, _) in m.params {
-                for name in k.split(',').map(str::trim) {
+            for p in m.params {
+                for name in p.name.split(',').map(str::trim) {
                     assert!(
                         fields.iter().any(|fl| fl.name == name)
                             || fields

@@ -338,7 +338,7 @@ fn integer_lanes_agree_with_u32_at_every_level() {
         let (x, y) = (a[k], b[k]);
         assert_eq!(want[10].1[k], (x as u64 * y as u64) >> 32);
         assert_eq!(want[11].1[k], x.reverse_bits() as u64);
-        assert_eq!(want[8].1[k], x.min(y) as u64);
+        assert_eq!(want[8].1[k], Ord::min(x, y) as u64);
     }
 }
 
@@ -408,7 +408,7 @@ fn generic_mul_hi_and_reverse_bits_are_exact() {
             self.0 < o.0
         }
         fn min(self, o: W) -> W {
-            W(self.0.min(o.0))
+            W(Ord::min(self.0, o.0))
         }
         fn select(m: bool, a: W, b: W) -> W {
             if m { a } else { b }
