@@ -208,7 +208,7 @@ fn bad_input_is_one_line_and_exit_2() {
     // A MERL table with no valid bin.
     let empty = dir.join("empty.binary");
     brdfkit::measured::merl::MerlTable::empty().write(&empty).unwrap();
-    one_line_error(&brdfkit(&["fit", empty.to_str().unwrap(), "--model", "ggx"]), "no valid sample to fit");
+    one_line_error(&brdfkit(&["fit", empty.to_str().unwrap(), "--model", "ggx"]), "no valid bin");
     // A truncated table.
     let short = dir.join("short.binary");
     std::fs::write(&short, [0u8; 100]).unwrap();

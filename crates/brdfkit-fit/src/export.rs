@@ -315,8 +315,10 @@ fn scale(n: Node, s: f64, target: Target) -> Result<Node, FitError> {
 /// Export a material description (relative paths resolved against `base`).
 pub fn export(desc: &Value, base: Option<&Path>, target: Target) -> Result<String, FitError> {
     let d = MaterialDesc::from_value(desc.clone()).map_err(|e| FitError::new(e.to_string()))?;
-    d.build_with_base(base).map_err(|e| FitError::new(e.to_string()))?;
+    // What the target cannot express (a measured table, a model it lacks) is said first, before
+    // the description's files are read.
     let node = to_node(&d.to_value(), base, target)?;
+    d.build_with_base(base).map_err(|e| FitError::new(e.to_string()))?;
     if target == Target::PbrtV4 {
         pbrt_check(&node)?;
     }

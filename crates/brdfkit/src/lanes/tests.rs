@@ -319,6 +319,8 @@ fn integer_lanes_agree_with_u32_at_every_level() {
             for k in 0..n {
                 let (w, g) = (w[k], g[k]);
                 let ok = match *name {
+                    // The lane index: 0 at one lane, k mod LANES at the level.
+                    "iota" => g == (k % level.lanes()) as u64,
                     // Float results: f64 against f32 lanes, compared as values.
                     "gather_u" | "from_u" => f64::from_bits(w) == f64::from_bits(g),
                     "unit" => {

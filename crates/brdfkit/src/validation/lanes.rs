@@ -94,6 +94,10 @@ impl Scatter for AtLevel<'_> {
     }
     /// f32 lanes agree with f64 to about 1e-5 relative (tests/batch.rs); the identities are
     /// held to 1e-4 there, 1e-6 at the f64 scalar level.
+    /// The f64 density of the same BSDF: sampling at the level is tested against it.
+    fn quadrature_pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        self.bsdf.pdf(wo, wi)
+    }
     fn tolerance(&self) -> f64 {
         if self.level.available() && self.level != Level::Scalar { 1e-4 } else { 1e-6 }
     }

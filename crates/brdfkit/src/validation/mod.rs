@@ -86,6 +86,13 @@ pub trait Scatter: Sync {
     fn tolerance(&self) -> f64 {
         1e-6
     }
+    /// The density the chi-square test integrates into expected frequencies (by adaptive
+    /// quadrature to 1e-7). A model evaluated in f32 gives its f64 density here: the quadrature
+    /// cannot converge on f32 rounding noise, and the consistency check ties the model's own pdf
+    /// to the density of each sample it draws.
+    fn quadrature_pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        self.pdf(wo, wi)
+    }
 }
 
 impl Scatter for Bsdf {
@@ -609,7 +616,7 @@ pub fn chi2_test(bsdf: &dyn Scatter, wo: Vec3, opts: &CheckOptions, seed: u64) -
             let (i, j) = (k / np, k % np);
             let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
             let (p0, p1) = (j as f64 * dp, (j + 1) as f64 * dp);
-            let f = |t: f64, p: f64| bsdf.pdf(wo, spherical_direction(t, p)) * t.sin();
+            let f = |t: f64, p: f64| bsdf.quadrature_pdf(wo, spherical_direction(t, p)) * t.sin();
             integrate::adaptive_simpson_2d(&f, t0, t1, p0, p1, 1e-7, 12, 4) * n
         })
         .collect();
