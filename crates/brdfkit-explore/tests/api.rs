@@ -314,10 +314,9 @@ async fn sphere_is_a_png_and_export_gives_json_or_the_hook() {
     // pbrt-v4's microfacet models mask with the height-correlated Smith term only.
     let correlated = json!({"type": "microfacet", "distribution": {"type": "ggx", "alpha": 0.2},
         "fresnel": {"type": "conductor", "material": "Au"}, "masking": "smith-correlated"});
-    for (f, material, expect) in [
-        ("mitsuba", json!("gallery/ggx-gold"), "type=\"roughconductor\""),
-        ("pbrt-v4", correlated, "conductor"),
-    ] {
+    for (f, material, expect) in
+        [("mitsuba", json!("gallery/ggx-gold"), "type=\"roughconductor\""), ("pbrt-v4", correlated, "conductor")]
+    {
         let r = c
             .post(format!("{}/api/export", s.url))
             .json(&json!({"material": material, "format": f}))

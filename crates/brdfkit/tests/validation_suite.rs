@@ -2,8 +2,8 @@
 //! that each check catches the defect it is for.
 
 use brdfkit::bxdf::{BsdfSample, BxdfFlags, Reciprocity};
-use brdfkit::material::MaterialDesc;
 use brdfkit::lanes::Level;
+use brdfkit::material::MaterialDesc;
 use brdfkit::validation::{AtLevel, CheckOptions, Scatter, Status, check_bsdf};
 use brdfkit::{Bsdf, Rgb, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;

@@ -221,7 +221,15 @@ pub trait Real:
 /// counter-based random numbers, hashing and table indices, modulo 2^32. Comparisons and
 /// `min` are unsigned.
 pub trait UInt:
-    Copy + Debug + Send + Sync + 'static + BitAnd<Output = Self> + BitOr<Output = Self> + BitXor<Output = Self> + Not<Output = Self>
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + 'static
+    + BitAnd<Output = Self>
+    + BitOr<Output = Self>
+    + BitXor<Output = Self>
+    + Not<Output = Self>
 {
     type Mask: Mask;
     /// Number of lanes.

@@ -248,8 +248,26 @@ impl Kernel for IntOps<'_> {
     fn run<T: Real>(self) -> IntResults {
         let n = self.a.len();
         let names = [
-            "add", "sub", "mul", "shr7", "shl13", "shr0", "eq", "lt", "min", "select", "mul_hi", "reverse", "gather",
-            "gather_u", "from_u", "to_u", "unit", "iota", "and_or_xor_not", "from_mask",
+            "add",
+            "sub",
+            "mul",
+            "shr7",
+            "shl13",
+            "shr0",
+            "eq",
+            "lt",
+            "min",
+            "select",
+            "mul_hi",
+            "reverse",
+            "gather",
+            "gather_u",
+            "from_u",
+            "to_u",
+            "unit",
+            "iota",
+            "and_or_xor_not",
+            "from_mask",
         ];
         let mut out: IntResults = names.iter().map(|&s| (s, Vec::with_capacity(n))).collect();
         let mut i = 0;

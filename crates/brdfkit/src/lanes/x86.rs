@@ -1005,10 +1005,9 @@ impl UInt for U32x16 {
     fn mul_hi(self, o: U32x16) -> U32x16 {
         // Even lanes' 64-bit products, and odd lanes' (their high halves already in place).
         let even = T4.avx512f._mm512_mul_epu32(self.0, o.0);
-        let odd = T4.avx512f._mm512_mul_epu32(
-            T4.avx512f._mm512_srli_epi64::<32>(self.0),
-            T4.avx512f._mm512_srli_epi64::<32>(o.0),
-        );
+        let odd = T4
+            .avx512f
+            ._mm512_mul_epu32(T4.avx512f._mm512_srli_epi64::<32>(self.0), T4.avx512f._mm512_srli_epi64::<32>(o.0));
         U32x16(T4.avx512f._mm512_mask_blend_epi32(0xaaaa, T4.avx512f._mm512_srli_epi64::<32>(even), odd))
     }
     #[inline(always)]
@@ -1118,7 +1117,8 @@ impl UInt for U32x8 {
     #[inline(always)]
     fn mul_hi(self, o: U32x8) -> U32x8 {
         let even = T3.avx2._mm256_mul_epu32(self.0, o.0);
-        let odd = T3.avx2._mm256_mul_epu32(T3.avx2._mm256_srli_epi64::<32>(self.0), T3.avx2._mm256_srli_epi64::<32>(o.0));
+        let odd =
+            T3.avx2._mm256_mul_epu32(T3.avx2._mm256_srli_epi64::<32>(self.0), T3.avx2._mm256_srli_epi64::<32>(o.0));
         U32x8(T3.avx2._mm256_blend_epi32::<0b1010_1010>(T3.avx2._mm256_srli_epi64::<32>(even), odd))
     }
     #[inline(always)]
