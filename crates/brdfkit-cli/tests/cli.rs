@@ -1,20 +1,10 @@
 //! The `brdfkit` command line, from outside: output formats, agreement with Mitsuba through
 //! `eval`, and one-line errors with non-zero exits for bad input.
 
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
-fn brdfkit(args: &[&str], stdin: Option<&str>) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_brdfkit"));
-    c.args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
-    let mut child = c.spawn().expect("brdfkit runs");
-    if let Some(s) = stdin {
-        child.stdin.take().unwrap().write_all(s.as_bytes()).unwrap();
-    } else {
-        drop(child.stdin.take());
-    }
-    child.wait_with_output().unwrap()
-}
+mod common;
+use common::*;
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -23,25 +13,12 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// A failed run: non-zero exit, exactly one line on stderr starting with "error:", no
-/// backtrace, nothing on stdout.
-fn assert_one_line_error(o: &Output, needle: &str) {
-    let e = stderr(o);
-    assert!(!o.status.success(), "should fail: {e}");
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "one line: {e:?}");
-    assert!(e.starts_with("error: "), "{e}");
-    assert!(e.contains(needle), "expected '{needle}' in: {e}");
-    assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
-    assert!(o.stdout.is_empty(), "no partial output: {}", stdout(o));
-}
-
 const LAMBERT: &str = r#"{"type":"lambertian","reflectance":[0.2,0.5,0.8]}"#;
 
 #[test]
 fn eval_prints_rgb_and_pdf_with_enough_digits() {
     let pairs = "# wo wi\n0 0 1 0 0 1\n0.3,0.2,0.9  -0.3 -0.2 0.9 # trailing comment\n\n0 0 2 0 0 -1\n";
-    let o = brdfkit(&["eval", LAMBERT, "--pairs", "-", "--pdf"], Some(pairs));
+    let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-", "--pdf"], Some(pairs));
     assert!(o.status.success(), "{}", stderr(&o));
     let lines: Vec<Vec<f64>> =
         stdout(&o).lines().map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect()).collect();
@@ -76,7 +53,7 @@ fn eval_agrees_with_mitsuba_through_the_command_line() {
             pairs.push_str(&v.join(" "));
             pairs.push('\n');
         }
-        let o = brdfkit(&["eval", &material, "--pairs", "-", "--pdf"], Some(&pairs));
+        let o = brdfkit_stdin(&["eval", &material, "--pairs", "-", "--pdf"], Some(&pairs));
         assert!(o.status.success(), "{}", stderr(&o));
         let out = stdout(&o);
         let mut agree = 0;
@@ -105,39 +82,39 @@ fn eval_agrees_with_mitsuba_through_the_command_line() {
 
 #[test]
 fn eval_rejects_bad_pairs_with_one_line() {
-    let o = brdfkit(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 1 0 0 1\n0 0 1 0 0\n"));
-    assert_one_line_error(&o, "line 2: expected 6 numbers");
-    let o = brdfkit(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 1 0 0 abc\n"));
-    assert_one_line_error(&o, "'abc' is not a number");
-    let o = brdfkit(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 0 0 0 1\n"));
-    assert_one_line_error(&o, "zero length");
-    let o = brdfkit(&["eval", LAMBERT, "--pairs", "-"], Some("nan 0 1 0 0 1\n"));
-    assert_one_line_error(&o, "finite");
-    let o = brdfkit(&["eval", LAMBERT, "--pairs", "/no/such/pairs.txt"], None);
-    assert_one_line_error(&o, "cannot read pairs file '/no/such/pairs.txt'");
+    let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 1 0 0 1\n0 0 1 0 0\n"));
+    one_line_error(&o, "line 2: expected 6 numbers");
+    let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 1 0 0 abc\n"));
+    one_line_error(&o, "'abc' is not a number");
+    let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 0 0 0 1\n"));
+    one_line_error(&o, "zero length");
+    let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("nan 0 1 0 0 1\n"));
+    one_line_error(&o, "finite");
+    let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "/no/such/pairs.txt"], None);
+    one_line_error(&o, "cannot read pairs file '/no/such/pairs.txt'");
 }
 
 #[test]
 fn bad_materials_give_one_line() {
-    let o = brdfkit(&["eval", r#"{"type":"lambertian","reflectance":-1}"#, "--pairs", "-"], Some(""));
-    assert_one_line_error(&o, "reflectance: must be a non-negative colour");
-    let o = brdfkit(&["eval", r#"{"type":"ggx"}"#, "--pairs", "-"], Some(""));
-    assert_one_line_error(&o, "type: unknown variant `ggx`");
-    let o = brdfkit(&["eval", "{not json", "--pairs", "-"], Some(""));
-    assert_one_line_error(&o, "invalid JSON");
-    let o = brdfkit(&["eval", "/no/such/material.json", "--pairs", "-"], Some(""));
-    assert_one_line_error(&o, "cannot read material file");
-    let o = brdfkit(&["sample", LAMBERT, "--wo", "0,0", "--n", "3"], None);
-    assert_one_line_error(&o, "--wo must be three numbers");
-    let o = brdfkit(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "99999999999999"], None);
-    assert_one_line_error(&o, "--n");
-    let o = brdfkit(&["frobnicate"], None);
-    assert_one_line_error(&o, "frobnicate");
+    let o = brdfkit_stdin(&["eval", r#"{"type":"lambertian","reflectance":-1}"#, "--pairs", "-"], Some(""));
+    one_line_error(&o, "reflectance: must be a non-negative colour");
+    let o = brdfkit_stdin(&["eval", r#"{"type":"ggx"}"#, "--pairs", "-"], Some(""));
+    one_line_error(&o, "type: unknown variant `ggx`");
+    let o = brdfkit_stdin(&["eval", "{not json", "--pairs", "-"], Some(""));
+    one_line_error(&o, "invalid JSON");
+    let o = brdfkit_stdin(&["eval", "/no/such/material.json", "--pairs", "-"], Some(""));
+    one_line_error(&o, "cannot read material file");
+    let o = brdfkit_stdin(&["sample", LAMBERT, "--wo", "0,0", "--n", "3"], None);
+    one_line_error(&o, "--wo must be three numbers");
+    let o = brdfkit_stdin(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "99999999999999"], None);
+    one_line_error(&o, "--n");
+    let o = brdfkit_stdin(&["frobnicate"], None);
+    one_line_error(&o, "frobnicate");
 }
 
 #[test]
 fn sample_prints_directions_values_and_pdfs() {
-    let o = brdfkit(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "50", "--seed", "3"], None);
+    let o = brdfkit_stdin(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "50", "--seed", "3"], None);
     assert!(o.status.success());
     let lines: Vec<Vec<f64>> =
         stdout(&o).lines().map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect()).collect();
@@ -150,12 +127,12 @@ fn sample_prints_directions_values_and_pdfs() {
         assert!((v[6] - v[2] / std::f64::consts::PI).abs() < 1e-8, "pdf = cos/pi");
     }
     // Same seed, same samples; another seed, other samples.
-    let again = brdfkit(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "50", "--seed", "3"], None);
+    let again = brdfkit_stdin(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "50", "--seed", "3"], None);
     assert_eq!(stdout(&o), stdout(&again));
-    let other = brdfkit(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "50", "--seed", "4"], None);
+    let other = brdfkit_stdin(&["sample", LAMBERT, "--wo", "0,0,1", "--n", "50", "--seed", "4"], None);
     assert_ne!(stdout(&o), stdout(&other));
     // Delta lobes print the weight and pdf 0.
-    let o = brdfkit(&["sample", r#"{"type":"dielectric","eta":1.5}"#, "--wo", "0,0.6,0.8", "--n", "20"], None);
+    let o = brdfkit_stdin(&["sample", r#"{"type":"dielectric","eta":1.5}"#, "--wo", "0,0.6,0.8", "--n", "20"], None);
     for l in stdout(&o).lines() {
         let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
         assert_eq!(v[6], 0.0);
@@ -163,16 +140,16 @@ fn sample_prints_directions_values_and_pdfs() {
         assert!((w - 1.0).abs() < 1e-9 || (w - 1.0 / 2.25).abs() < 1e-9, "{l}");
     }
     // A failed sample (wo below a one-sided BRDF) prints zeros.
-    let o = brdfkit(&["sample", LAMBERT, "--wo", "0,0,-1", "--n", "2"], None);
+    let o = brdfkit_stdin(&["sample", LAMBERT, "--wo", "0,0,-1", "--n", "2"], None);
     assert_eq!(stdout(&o), "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n");
 }
 
 #[test]
 fn check_passes_good_materials_and_fails_bad_ones() {
-    let o = brdfkit(&["check", "--quick", "--quiet", LAMBERT], None);
+    let o = brdfkit_stdin(&["check", "--quick", "--quiet", LAMBERT], None);
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     assert!(stdout(&o).contains("1 of 1 materials passed"));
-    let o = brdfkit(&["check", "--quick", "--quiet", r#"{"type":"lambertian","reflectance":1.3}"#], None);
+    let o = brdfkit_stdin(&["check", "--quick", "--quiet", r#"{"type":"lambertian","reflectance":1.3}"#], None);
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     let out = stdout(&o);
     assert!(out.contains("FAIL") && out.contains("energy"), "{out}");
@@ -180,7 +157,7 @@ fn check_passes_good_materials_and_fails_bad_ones() {
 
 #[test]
 fn albedo_csv_and_table() {
-    let o = brdfkit(&["albedo", LAMBERT, "--steps", "4", "--samples", "2000", "--csv"], None);
+    let o = brdfkit_stdin(&["albedo", LAMBERT, "--steps", "4", "--samples", "2000", "--csv"], None);
     assert!(o.status.success());
     let out = stdout(&o);
     let mut lines = out.lines();
@@ -190,13 +167,13 @@ fn albedo_csv_and_table() {
     for r in rows {
         assert!((r[1] - 0.2).abs() < 1e-9 && (r[3] - 0.8).abs() < 1e-9);
     }
-    let o = brdfkit(&["albedo", LAMBERT, "--steps", "0"], None);
-    assert_one_line_error(&o, "--steps");
+    let o = brdfkit_stdin(&["albedo", LAMBERT, "--steps", "0"], None);
+    one_line_error(&o, "--steps");
 }
 
 #[test]
 fn list_names_every_model_and_preset() {
-    let o = brdfkit(&["list", "--examples"], None);
+    let o = brdfkit_stdin(&["list", "--examples"], None);
     let out = stdout(&o);
     for m in [
         "lambertian",
@@ -220,7 +197,7 @@ fn list_names_every_model_and_preset() {
 #[test]
 fn bench_prints_throughput() {
     let m = r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#;
-    let o = brdfkit(&["bench", m, "--n", "100000", "--reps", "2"], None);
+    let o = brdfkit_stdin(&["bench", m, "--n", "100000", "--reps", "2"], None);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     let rate: f64 = out.lines().find_map(|l| l.strip_prefix("evals_per_second: ")).unwrap().parse().unwrap();

@@ -18,6 +18,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::*;
+
 fn find_program(names: &[&str]) -> Option<PathBuf> {
     for n in names {
         for dir in ["/usr/bin", "/usr/local/bin", "/usr/lib/chromium"] {
@@ -176,18 +179,9 @@ fn assert_all_drawn(stats: &Value, when: &str) {
 
 /// `brdfkit eval MATERIAL --pairs -` on one pair: (r, g, b).
 fn brdfkit_eval(material: &str, wo: &[f64], wi: &[f64]) -> [f64; 3] {
-    use std::io::Write;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_brdfkit"))
-        .args(["eval", material, "--pairs", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    writeln!(child.stdin.take().unwrap(), "{} {} {} {} {} {}", wo[0], wo[1], wo[2], wi[0], wi[1], wi[2]).unwrap();
-    let o = child.wait_with_output().unwrap();
-    assert!(o.status.success(), "brdfkit eval: {}", String::from_utf8_lossy(&o.stderr));
-    let v: Vec<f64> = String::from_utf8_lossy(&o.stdout).split_whitespace().map(|x| x.parse().unwrap()).collect();
+    let pair = format!("{} {} {} {} {} {}\n", wo[0], wo[1], wo[2], wi[0], wi[1], wi[2]);
+    let out = ok(&brdfkit_stdin(&["eval", material, "--pairs", "-"], Some(&pair)));
+    let v: Vec<f64> = out.split_whitespace().map(|x| x.parse().unwrap()).collect();
     [v[0], v[1], v[2]]
 }
 

@@ -4,7 +4,9 @@
 mod explore_support;
 
 use explore_support::*;
-use std::process::Command;
+
+mod common;
+use common::*;
 
 #[test]
 fn serves_the_page_and_stops_cleanly_on_ctrl_c() {
@@ -26,12 +28,7 @@ fn serves_the_page_and_stops_cleanly_on_ctrl_c() {
 }
 
 fn fails_with(args: &[&str], needle: &str) {
-    let o = Command::new(env!("CARGO_BIN_EXE_brdfkit")).arg("explore").args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.starts_with("error: ") && err.contains(needle), "{args:?}: {err}");
-    assert!(o.stdout.is_empty(), "nothing on stdout when it cannot start");
+    one_line_error(&brdfkit(&[&["explore"], args].concat()), needle);
 }
 
 #[test]

@@ -3,32 +3,10 @@
 
 use brdfkit::material::MaterialDesc;
 use brdfkit::{TransportMode, geometry::spherical_direction};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn brdfkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brdfkit")).args(args).output().expect("brdfkit runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn one_line_error(o: &Output, needle: &str) {
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    assert!(e.starts_with("error: ") && e.contains(needle), "expected '{needle}' in: {e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(o.stdout.is_empty(), "no output on failure: {}", String::from_utf8_lossy(&o.stdout));
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brdfkit-cli-fit-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::*;
 
 const PLASTIC: &str = r#"{"type":"mix","components":[{"weight":1,"bsdf":{"type":"lambertian","reflectance":[0.4,0.2,0.1]}},{"weight":1,"bsdf":{"type":"microfacet","reflectance":0.6,"distribution":{"type":"ggx","alpha":0.15},"fresnel":{"type":"dielectric","eta":1.5}}}]}"#;
 

@@ -1,30 +1,8 @@
 //! `brdfkit tabulate` and `brdfkit synth` from outside, and measured materials through `eval`,
 //! `check` and `albedo`; bad input gives one line on stderr and a non-zero exit.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn brdfkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brdfkit")).args(args).output().expect("brdfkit runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn one_line_error(o: &Output, needle: &str) {
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    assert!(e.starts_with("error: ") && e.contains(needle), "{e}");
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brdfkit-cli-measured-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::*;
 
 #[test]
 fn tabulate_a_material_then_use_the_table() {

@@ -3,31 +3,11 @@
 //! no output or temporary file left), hole filling in `tabulate --samples` (and `--no-fill`), and
 //! a MERL table read from a FIFO.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
-fn brdfkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brdfkit")).args(args).output().expect("brdfkit runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn one_line_error(o: &Output, needle: &str) {
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    assert!(e.starts_with("error: ") && e.contains(needle), "expected '{needle}': {e}");
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brdfkit-cli-measured-input-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::*;
 
 fn files_in(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> =

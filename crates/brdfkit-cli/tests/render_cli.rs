@@ -3,30 +3,15 @@
 
 use brdfkit_render::Image;
 use brdfkit_render::image::decode_png_rgb8;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn brdfkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_brdfkit")).args(args).output().expect("brdfkit runs")
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brdfkit-render-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
-}
+mod common;
+use common::*;
 
 /// Non-zero exit (2), one line on stderr containing `needle`, and no file at `out`.
-fn one_line_error(o: &Output, needle: &str, out: &Path) {
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "one line: {e:?}");
-    assert!(e.starts_with("error: ") && e.contains(needle), "expected '{needle}' in: {e}");
+fn refused_without_file(o: &Output, needle: &str, out: &Path) {
+    one_line_error(o, needle);
     assert!(!out.exists(), "a file was left at {}", out.display());
     let dir = out.parent().unwrap();
     if dir.is_dir() {
@@ -47,7 +32,7 @@ const GOLD: &str =
 
 #[test]
 fn render_writes_png_and_exr() {
-    let d = tmpdir("render");
+    let d = temp_dir("render");
     let p = d.join("a.png");
     ok(&brdfkit(&[
         "render",
@@ -92,52 +77,64 @@ fn render_writes_png_and_exr() {
 
 #[test]
 fn bad_input_gives_one_line_and_no_file() {
-    let d = tmpdir("bad");
+    let d = temp_dir("bad");
     let out = d.join("x.png");
     let o = out.to_str().unwrap();
     let m = r#"{"type":"lambertian","reflectance":0.5}"#;
     // Environment maps: missing, not lat-long, NaN pixels, not an EXR at all.
-    one_line_error(&brdfkit(&["render", m, "--env", "/nonexistent/env.exr", "--out", o]), "cannot read EXR", &out);
+    refused_without_file(
+        &brdfkit(&["render", m, "--env", "/nonexistent/env.exr", "--out", o]),
+        "cannot read EXR",
+        &out,
+    );
     let square = d.join("square.exr");
     std::fs::write(&square, Image::filled(8, 8, [1.0; 3]).encode_exr().unwrap()).unwrap();
-    one_line_error(&brdfkit(&["render", m, "--env", square.to_str().unwrap(), "--out", o]), "twice as wide", &out);
+    refused_without_file(
+        &brdfkit(&["render", m, "--env", square.to_str().unwrap(), "--out", o]),
+        "twice as wide",
+        &out,
+    );
     let mut nan = Image::filled(8, 4, [1.0; 3]);
     nan.set(2, 1, [f32::NAN, 0.0, 0.0]);
     let nan_path = d.join("nan.exr");
     std::fs::write(&nan_path, nan.encode_exr().unwrap()).unwrap();
-    one_line_error(&brdfkit(&["render", m, "--env", nan_path.to_str().unwrap(), "--out", o]), "non-finite", &out);
+    refused_without_file(&brdfkit(&["render", m, "--env", nan_path.to_str().unwrap(), "--out", o]), "non-finite", &out);
     let junk = d.join("junk.exr");
     std::fs::write(&junk, b"not an exr file").unwrap();
-    one_line_error(&brdfkit(&["render", m, "--env", junk.to_str().unwrap(), "--out", o]), "cannot read EXR", &out);
+    refused_without_file(
+        &brdfkit(&["render", m, "--env", junk.to_str().unwrap(), "--out", o]),
+        "cannot read EXR",
+        &out,
+    );
     // Sizes and sample counts.
-    one_line_error(&brdfkit(&["render", m, "--width", "0", "--out", o]), "image size", &out);
-    one_line_error(&brdfkit(&["render", m, "--spp", "100000000", "--out", o]), "--spp", &out);
-    one_line_error(&brdfkit(&["render", m, "--spp", "0", "--out", o]), "--spp", &out);
-    one_line_error(
+    refused_without_file(&brdfkit(&["render", m, "--width", "0", "--out", o]), "image size", &out);
+    refused_without_file(&brdfkit(&["render", m, "--spp", "100000000", "--out", o]), "--spp", &out);
+    refused_without_file(&brdfkit(&["render", m, "--spp", "0", "--out", o]), "--spp", &out);
+    refused_without_file(
         &brdfkit(&["render", m, "--width", "16384", "--height", "16384", "--spp", "4096", "--out", o]),
         "limit",
         &out,
     );
-    one_line_error(&brdfkit(&["render", m, "--max-depth", "0", "--out", o]), "--max-depth", &out);
+    refused_without_file(&brdfkit(&["render", m, "--max-depth", "0", "--out", o]), "--max-depth", &out);
     // Outputs that cannot be written.
     let nodir = d.join("missing-dir").join("x.png");
-    one_line_error(&brdfkit(&["render", m, "--out", nodir.to_str().unwrap()]), "no such directory", &nodir);
+    refused_without_file(&brdfkit(&["render", m, "--out", nodir.to_str().unwrap()]), "no such directory", &nodir);
     let bad_ext = d.join("x.jpg");
-    one_line_error(&brdfkit(&["render", m, "--out", bad_ext.to_str().unwrap()]), "must end in", &bad_ext);
+    refused_without_file(&brdfkit(&["render", m, "--out", bad_ext.to_str().unwrap()]), "must end in", &bad_ext);
     let dir_png = d.join("dir.png");
     std::fs::create_dir(&dir_png).unwrap();
-    one_line_error(&brdfkit(&["render", m, "--out", dir_png.to_str().unwrap()]), "is a directory", &out);
+    refused_without_file(&brdfkit(&["render", m, "--out", dir_png.to_str().unwrap()]), "is a directory", &out);
     // Lights, integrators and sweeps.
-    one_line_error(&brdfkit(&["render", m, "--light", "spot:1,2,3:4", "--out", o]), "--light", &out);
-    one_line_error(&brdfkit(&["render", m, "--integrator", "bdpt", "--out", o]), "--integrator", &out);
-    one_line_error(&brdfkit(&["sweep", m, "--vary", "reflectance=-1,0.5", "--out", o]), "reflectance", &out);
-    one_line_error(&brdfkit(&["sweep", m, "--vary", "nothing=1", "--out", o]), "unknown field", &out);
-    one_line_error(
+    refused_without_file(&brdfkit(&["render", m, "--light", "spot:1,2,3:4", "--out", o]), "--light", &out);
+    refused_without_file(&brdfkit(&["render", m, "--integrator", "bdpt", "--out", o]), "--integrator", &out);
+    refused_without_file(&brdfkit(&["sweep", m, "--vary", "reflectance=-1,0.5", "--out", o]), "reflectance", &out);
+    refused_without_file(&brdfkit(&["sweep", m, "--vary", "nothing=1", "--out", o]), "unknown field", &out);
+    refused_without_file(
         &brdfkit(&["sweep", m, "--vary", "distribution.alpha=1", "--out", o]),
         "no field 'distribution'",
         &out,
     );
-    one_line_error(
+    refused_without_file(
         &brdfkit(&["plot", m, "--theta-i", "95", "--out", d.join("p.svg").to_str().unwrap()]),
         "--theta-i",
         &d.join("p.svg"),
@@ -147,7 +144,7 @@ fn bad_input_gives_one_line_and_no_file() {
 
 #[test]
 fn gallery_and_sweep_write_labelled_grids() {
-    let d = tmpdir("grids");
+    let d = temp_dir("grids");
     let g = d.join("g.png");
     ok(&brdfkit(&["gallery", "--cell", "32", "--spp", "2", "--out", g.to_str().unwrap(), "--quiet"]));
     let (w, h, px) = png(&g);
@@ -199,7 +196,7 @@ fn gallery_and_sweep_write_labelled_grids() {
 
 #[test]
 fn plot_slice_and_albedo_plot_write_pictures() {
-    let d = tmpdir("plots");
+    let d = temp_dir("plots");
     let (svg, pngp) = (d.join("p.svg"), d.join("p.png"));
     ok(&brdfkit(&[
         "plot",

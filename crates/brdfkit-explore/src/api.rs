@@ -97,6 +97,21 @@ async fn compute<T: Send + 'static>(
         .map_err(|_| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal error while computing the request"))?
 }
 
+/// The request's material (built once, then cached) and `f` of it, on a blocking thread once a
+/// compute permit is free: every view's handler is this with its own `f`.
+async fn on_material<T: Send + 'static>(
+    app: &Arc<App>,
+    material: Value,
+    origin: Option<String>,
+    f: impl FnOnce(&App, &Bsdf, &str) -> Result<T, ApiError> + Send + 'static,
+) -> Result<T, ApiError> {
+    compute(app, move |app| {
+        let (bsdf, res) = app.bsdf(&material, origin.as_deref())?;
+        f(app, &bsdf, &res.key)
+    })
+    .await
+}
+
 /// All routes.
 pub fn router(app: Arc<App>) -> Router {
     Router::new()
@@ -333,9 +348,8 @@ async fn lobe(
     count("n_theta", r.n_theta, 2, 1024)?;
     count("n_phi", r.n_phi, 3, 2048)?;
     grid("n_theta x n_phi", (2 * r.n_theta + 1) * r.n_phi)?;
-    let out = compute(&app, move |app| {
-        let (bsdf, _) = app.bsdf(&r.material, r.origin.as_deref())?;
-        Ok(views::lobe_out(&bsdf, ti, pi, r.n_theta, r.n_phi))
+    let out = on_material(&app, r.material, r.origin, move |_, bsdf, _| {
+        Ok(views::lobe_out(bsdf, ti, pi, r.n_theta, r.n_phi))
     })
     .await?;
     Ok(axum::Json(out))
@@ -383,11 +397,7 @@ async fn curves(
     ApiJson(r): ApiJson<CurvesReq>,
 ) -> Result<axum::Json<views::Curves>, ApiError> {
     let p = curve_params(r.theta_i_deg, r.phi_i_deg, r.theta_h_deg, r.theta_d_deg, r.phi_d_deg, r.n)?;
-    let out = compute(&app, move |app| {
-        let (bsdf, _) = app.bsdf(&r.material, r.origin.as_deref())?;
-        Ok(views::curves(&bsdf, &p))
-    })
-    .await?;
+    let out = on_material(&app, r.material, r.origin, move |_, bsdf, _| Ok(views::curves(bsdf, &p))).await?;
     Ok(axum::Json(out))
 }
 
@@ -414,11 +424,7 @@ async fn slice(
     let pd = angle("phi_d_deg", r.phi_d_deg, -360.0, 360.0)?;
     count("size", r.size, 1, 4096)?;
     grid("size x size", r.size * r.size)?;
-    let out = compute(&app, move |app| {
-        let (bsdf, _) = app.bsdf(&r.material, r.origin.as_deref())?;
-        Ok(views::slice_out(&bsdf, pd, r.size))
-    })
-    .await?;
+    let out = on_material(&app, r.material, r.origin, move |_, bsdf, _| Ok(views::slice_out(bsdf, pd, r.size))).await?;
     Ok(axum::Json(out))
 }
 
@@ -473,9 +479,8 @@ async fn albedo(
         count("samples", n, 1, MAX_ALBEDO_SAMPLES)?;
         count("steps x samples", n * r.steps, 1, MAX_ALBEDO_SAMPLES)?;
     }
-    let out = compute(&app, move |app| {
-        let (bsdf, res) = app.bsdf(&r.material, r.origin.as_deref())?;
-        Ok(albedo_cached(app, &bsdf, &res.key, r.steps, phi, r.samples))
+    let out = on_material(&app, r.material, r.origin, move |app, bsdf, key| {
+        Ok(albedo_cached(app, bsdf, key, r.steps, phi, r.samples))
     })
     .await?;
     Ok(axum::Json(out))
@@ -507,9 +512,8 @@ async fn sphere(State(app): State<Arc<App>>, ApiJson(r): ApiJson<SphereReq>) -> 
     count("size", r.size, 1, 4096)?;
     grid("size x size", r.size * r.size)?;
     let ev = exposure(r.exposure)?;
-    let png = compute(&app, move |app| {
-        let (bsdf, _) = app.bsdf(&r.material, r.origin.as_deref())?;
-        let rgb = views::lit_sphere(&bsdf, ti, pi, r.size, ev);
+    let png = on_material(&app, r.material, r.origin, move |_, bsdf, _| {
+        let rgb = views::lit_sphere(bsdf, ti, pi, r.size, ev);
         brdfkit_render::image::encode_png_rgb8(r.size, r.size, &rgb)
             .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))
     })

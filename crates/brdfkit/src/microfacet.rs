@@ -44,14 +44,10 @@ impl MicrofacetDistribution {
         let z = h.z;
         let len2 = h.length_squared();
         let v = match *self {
-            Blinn { exponent } => {
-                let c = z / len2.sqrt();
-                c.max(T::zero()).powf(T::c(exponent)) * T::c((exponent + 2.0) * INV_2PI)
-            }
+            Blinn { exponent } => cos_power(h, len2, T::c(exponent)) * T::c((exponent + 2.0) * INV_2PI),
             AshikhminShirley { exponent_x, exponent_y } => {
-                let c = z / len2.sqrt();
                 let e = anisotropic_exponent(h, exponent_x, exponent_y);
-                c.max(T::zero()).powf(e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
+                cos_power(h, len2, e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
             }
             Beckmann { alpha_x, alpha_y } => {
                 // tan^2 theta (cos^2 phi/ax^2 + sin^2 phi/ay^2) and 1/cos^4 theta from h.
@@ -127,10 +123,10 @@ impl MicrofacetDistribution {
     #[inline(always)]
     pub fn pdf_wh<T: Real>(&self, wo: V3<T>, wh: V3<T>) -> T {
         let v = match *self {
-            Blinn { exponent } => wh.z.max(T::zero()).powf(T::c(exponent)) * T::c((exponent + 1.0) * INV_2PI),
+            Blinn { exponent } => cos_power(wh, wh.length_squared(), T::c(exponent)) * T::c((exponent + 1.0) * INV_2PI),
             AshikhminShirley { exponent_x, exponent_y } => {
                 let e = anisotropic_exponent(wh, exponent_x, exponent_y);
-                wh.z.max(T::zero()).powf(e) * T::c(((exponent_x + 1.0) * (exponent_y + 1.0)).sqrt() * INV_2PI)
+                cos_power(wh, wh.length_squared(), e) * T::c(((exponent_x + 1.0) * (exponent_y + 1.0)).sqrt() * INV_2PI)
             }
             Beckmann { .. } | Ggx { .. } => {
                 // G1(w) max(0, w.wh) D(wh) / cos(theta_w), with G1 = cos / A(w).
@@ -156,6 +152,19 @@ impl MicrofacetDistribution {
 #[inline(always)]
 fn upper<T: Real>(w: V3<T>) -> V3<T> {
     V3::select(w.z.lt(T::zero()), -w, w)
+}
+
+/// cos^e(theta_h) of the direction of h (of squared length `len2`, upper hemisphere; 0 below),
+/// as exp(e/2 ln(1 - sin^2)) with sin^2 = (x^2 + y^2) / len2 and ln(1 + x) by Goldberg's form
+/// ln(u) x / (u - 1), u = 1 + x (Goldberg 1991, "What every computer scientist should know about
+/// floating-point arithmetic", thm. 4). cos itself, close to 1 in a sharp lobe, carries 2^-24 of
+/// relative rounding in f32, which the power multiplies by e (1e-4 at e = 2000); sin^2 does not.
+#[inline(always)]
+fn cos_power<T: Real>(h: V3<T>, len2: T, e: T) -> T {
+    let x = -(h.x * h.x + h.y * h.y) / len2;
+    let u = T::one() + x;
+    let ln_cos2 = T::select(u.eq(T::one()), x, u.ln() * x / (u - T::one()));
+    (ln_cos2 * e * T::c(0.5)).exp().keep(h.z.gt(T::zero()) & u.gt(T::zero()))
 }
 
 /// The Ashikhmin-Shirley exponent ex cos^2 phi + ey sin^2 phi of a unit direction.

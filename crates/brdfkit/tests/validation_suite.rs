@@ -170,42 +170,6 @@ fn every_configuration_passes_the_suite() {
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
 
-/// `AtLevel` with the exact identities (reciprocity, the adjoint, sample_f against f and pdf)
-/// held to 2e-3 rather than its 1e-4. Measured at every level here (avx512, avx2, sse2) with 1e-4,
-/// 87 of the checks exceed it and none exceeds 1.2e-3: the largest are rough dielectric
-/// transmission (9.6e-4 at eta 1.5, 4.5e-4 at 1.33, 1.15e-3 at 0.7, the same for every
-/// roughness and distribution, so the loss is in the refraction terms, not in D) and the sharpest
-/// lobes at grazing incidence (Blinn exponent 2000: 9.6e-4, about exponent x 2^-24 relative on the
-/// pdf). The chi-square and energy checks keep their full strength.
-struct F32Identities<'a>(AtLevel<'a>);
-
-impl Scatter for F32Identities<'_> {
-    fn flags(&self) -> BxdfFlags {
-        self.0.flags()
-    }
-    fn f(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> Rgb {
-        self.0.f(wo, wi, mode)
-    }
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        self.0.pdf(wo, wi)
-    }
-    fn sample_f(&self, wo: Vec3, uc: f64, u: Vec2, mode: TransportMode) -> Option<BsdfSample> {
-        self.0.sample_f(wo, uc, u, mode)
-    }
-    fn rho_hd(&self, wo: Vec3, mode: TransportMode) -> Rgb {
-        self.0.rho_hd(wo, mode)
-    }
-    fn reciprocity(&self) -> Reciprocity {
-        self.0.reciprocity()
-    }
-    fn quadrature_pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
-        self.0.quadrature_pdf(wo, wi)
-    }
-    fn tolerance(&self) -> f64 {
-        self.0.tolerance().max(2e-3)
-    }
-}
-
 /// The same suite through the lane implementation at every SIMD level this CPU has: the code the
 /// batch path and the renderer run proves the same identities (to f32 rounding) as the f64 model.
 #[test]
@@ -239,7 +203,7 @@ fn every_configuration_passes_the_suite_at_every_simd_level() {
     let failures: Vec<String> = work
         .par_iter()
         .flat_map(|&(level, (c, b))| {
-            let r = check_bsdf(&F32Identities(AtLevel { bsdf: b, level }), &opts);
+            let r = check_bsdf(&AtLevel { bsdf: b, level }, &opts);
             r.results
                 .into_iter()
                 .filter(|x| x.status == Status::Fail)

@@ -63,6 +63,25 @@ pub struct Material {
     pub source: String,
 }
 
+/// The output array of `shape` (`out`, or a new one) filled by `fill` with the GIL released; a
+/// fill that meets a bad direction returns false, and the call raises `bad()`.
+fn filled<'py, T: numpy::Element + Send>(
+    py: Python<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    shape: &[usize],
+    fill: impl FnOnce(&mut [T]) -> bool + Send,
+    bad: impl FnOnce() -> PyErr,
+) -> PyResult<Bound<'py, PyAny>> {
+    let arr = output::<T>(py, out, shape)?;
+    let mut rw = arr.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+    let o = rw.as_slice_mut().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+    if !py.detach(|| fill(o)) {
+        return Err(bad());
+    }
+    drop(rw);
+    Ok(arr.into_any())
+}
+
 pub fn parse_mode(mode: &str) -> PyResult<TransportMode> {
     match mode {
         "radiance" => Ok(TransportMode::Radiance),
@@ -243,23 +262,9 @@ impl Material {
         let bsdf = &*self.bsdf;
         let bad = || bad_directions(&[(&sa, "wo"), (&sb, "wi")], n);
         if a.is_f64() || b.is_f64() {
-            let arr = output::<f64>(py, out, &[n, 3])?;
-            let mut rw = arr.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            let o = rw.as_slice_mut().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            if !py.detach(|| eval64(bsdf, &sa, &sb, mode, o)) {
-                return Err(bad());
-            }
-            drop(rw);
-            Ok(arr.into_any())
+            filled::<f64>(py, out, &[n, 3], |o| eval64(bsdf, &sa, &sb, mode, o), bad)
         } else {
-            let arr = output::<f32>(py, out, &[n, 3])?;
-            let mut rw = arr.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            let o = rw.as_slice_mut().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            if !py.detach(|| eval32(bsdf, &sa, &sb, mode, o)) {
-                return Err(bad());
-            }
-            drop(rw);
-            Ok(arr.into_any())
+            filled::<f32>(py, out, &[n, 3], |o| eval32(bsdf, &sa, &sb, mode, o), bad)
         }
     }
 
@@ -279,23 +284,9 @@ impl Material {
         let bsdf = &*self.bsdf;
         let bad = || bad_directions(&[(&sa, "wo"), (&sb, "wi")], n);
         if a.is_f64() || b.is_f64() {
-            let arr = output::<f64>(py, out, &[n])?;
-            let mut rw = arr.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            let o = rw.as_slice_mut().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            if !py.detach(|| pdf64(bsdf, &sa, &sb, o)) {
-                return Err(bad());
-            }
-            drop(rw);
-            Ok(arr.into_any())
+            filled::<f64>(py, out, &[n], |o| pdf64(bsdf, &sa, &sb, o), bad)
         } else {
-            let arr = output::<f32>(py, out, &[n])?;
-            let mut rw = arr.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            let o = rw.as_slice_mut().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            if !py.detach(|| pdf32(bsdf, &sa, &sb, o)) {
-                return Err(bad());
-            }
-            drop(rw);
-            Ok(arr.into_any())
+            filled::<f32>(py, out, &[n], |o| pdf32(bsdf, &sa, &sb, o), bad)
         }
     }
 

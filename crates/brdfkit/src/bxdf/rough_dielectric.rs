@@ -8,11 +8,11 @@
 //! Sampling: a visible normal wm for wo, then reflection with probability F(wo.wm) and refraction
 //! otherwise (Walter et al. 2007; Heitz & d'Eon 2014).
 
-use super::specular_transmission::{ETA, radiance_scale};
+use super::specular_transmission::ETA;
 use super::torrance_sparrow::{MASKING, masking_of};
 use super::{BxdfFlags, Dielectric, Masking, MaskingDesc, Model, Reciprocity, Sampled, TransportMode};
 use crate::catalog::{Description, ModelInfo, Param};
-use crate::fresnel::fr_dielectric;
+use crate::fresnel::{fr_dielectric, ft_dielectric};
 use crate::lanes::{C3, Mask, Real, V3};
 use crate::material::{DescError, Eta, err, join};
 use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
@@ -31,10 +31,22 @@ pub struct RoughDielectric {
 }
 
 /// The generalised half vector of a pair: wm (upper hemisphere), eta_rel (1 for reflection),
-/// the reflection lanes, and the lanes that some facet produces.
+/// len2 = |h|^2 and cos_a = a.wm for h = a + eta b in the pair's canonical order (below; eta is 1
+/// for reflection), the reflection lanes, and the lanes that some facet produces.
+///
+/// Reciprocity by construction: the pair is put in canonical order, a the direction of larger z
+/// (for refraction, the outside one) and b the other, and h = a + eta b is formed once, so f(wo, wi)
+/// and f(wi, wo) compute the same h, D, G and Fresnel term from the same numbers and differ only by
+/// the eta_rel^2 factor of radiance. In f32 the two orders then agree to the rounding of that
+/// factor, not to the rounding of two different sums (up to 1e-3 relative where F is steep: near
+/// the critical angle of internal reflection, and at the edge of refraction).
 struct Half<T: Real> {
     wm: V3<T>,
     etap: T,
+    a: V3<T>,
+    b: V3<T>,
+    len2: T,
+    cos_a: T,
     reflect: T::Mask,
     valid: T::Mask,
 }
@@ -51,15 +63,20 @@ impl RoughDielectric {
     fn half_vector<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> Half<T> {
         let (co, ci) = (wo.z, wi.z);
         let reflect = (co * ci).gt(T::zero());
-        let etap = T::select(reflect, T::one(), T::select(co.gt(T::zero()), T::c(self.eta), T::c(1.0 / self.eta)));
-        let h = wi * etap + wo;
+        let outside = co.gt(T::zero());
+        let etap = T::select(reflect, T::one(), T::select(outside, T::c(self.eta), T::c(1.0 / self.eta)));
+        // Canonical order: a the direction of larger z (outside for refraction), b the other; for
+        // refraction h = a + eta b is wo + eta_rel wi scaled by 1 or eta.
+        let first = co.ge(ci);
+        let (a, b) = (V3::select(first, wo, wi), V3::select(first, wi, wo));
+        let h = b * T::select(reflect, T::one(), T::c(self.eta)) + a;
         let len2 = h.length_squared();
         let wm = h * len2.sqrt().recip();
         let wm = V3::select(wm.z.lt(T::zero()), -wm, wm);
         // Facets seen from their back side contribute nothing.
         let front = (wm.dot(wi) * ci).ge(T::zero()) & (wm.dot(wo) * co).ge(T::zero());
         let valid = !co.eq(T::zero()) & !ci.eq(T::zero()) & len2.gt(T::zero()) & len2.is_finite() & front;
-        Half { wm, etap, reflect, valid }
+        Half { wm, etap, a, b, len2, cos_a: a.dot(wm), reflect, valid }
     }
 
     fn smooth(&self) -> Dielectric {
@@ -81,15 +98,21 @@ impl Model for RoughDielectric {
         if self.eta == 1.0 {
             return C3::zero();
         }
-        let Half { wm, etap, reflect, valid } = self.half_vector(wo, wi);
+        let Half { wm, a, b, len2, cos_a, reflect, valid, .. } = self.half_vector(wo, wi);
         let d = self.distribution.d(wm);
         let (om, im) = (wo.dot(wm), wi.dot(wm));
-        let fr = fr_dielectric(om, self.eta);
-        let g4 = self.g_over_4cos(wo, wi);
-        let fr_value = d * g4 * fr;
-        // (1 - F) D G |wi.wm wo.wm| / (|cos_i cos_o| (wi.wm + wo.wm / eta_rel)^2).
-        let ft = (d * (T::one() - fr) * g4 * T::c(4.0) * (im * om).abs() / (om / etap + im).sqr())
-            * radiance_scale(etap, mode);
+        // G in canonical order too: the height-correlated sum is not associative in floating point.
+        let g4 = self.g_over_4cos(a, b);
+        let outside = wo.z.gt(T::zero());
+        let fr_value = d * g4 * fr_dielectric(cos_a, self.eta);
+        // (1 - F) D G |wi.wm wo.wm| / (|cos_i cos_o| (wi.wm + wo.wm / eta_rel)^2), where
+        // (wi.wm + wo.wm / eta_rel)^2 = len2 / eta^2 with wo outside and len2 with wo inside, and
+        // radiance carries 1 / eta_rel^2: the two orders differ by eta^2 alone.
+        let scale = match mode {
+            TransportMode::Radiance => T::select(outside, T::one(), T::c(self.eta * self.eta)),
+            TransportMode::Importance => T::select(outside, T::c(self.eta * self.eta), T::one()),
+        };
+        let ft = d * ft_dielectric(cos_a, self.eta) * g4 * T::c(4.0) * (im * om).abs() / len2 * scale;
         C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
     }
 
@@ -100,8 +123,7 @@ impl Model for RoughDielectric {
         }
         let wm = self.distribution.sample_wh(wo, u);
         let om = wo.dot(wm);
-        let r = fr_dielectric(om, self.eta);
-        let t = T::one() - r;
+        let (r, t) = (fr_dielectric(om, self.eta), ft_dielectric(om, self.eta));
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
         let reflect = uc.lt(r);
         // Reflection about wm.
@@ -135,12 +157,12 @@ impl Model for RoughDielectric {
         if self.eta == 1.0 {
             return T::zero();
         }
-        let Half { wm, etap, reflect, valid } = self.half_vector(wo, wi);
+        let Half { wm, etap, reflect, valid, .. } = self.half_vector(wo, wi);
         let (om, im) = (wo.dot(wm), wi.dot(wm));
-        let r = fr_dielectric(om, self.eta);
+        let (r, t) = (fr_dielectric(om, self.eta), ft_dielectric(om, self.eta));
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
         let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
-        let pt = pdf_wm * im.abs() / (om / etap + im).sqr() * (T::one() - r);
+        let pt = pdf_wm * im.abs() / (om / etap + im).sqr() * t;
         T::select(reflect, pr, pt).keep(valid).finite_or_zero()
     }
 

@@ -29,6 +29,27 @@ pub fn fr_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
     T::select(tir | r.is_nan(), T::one(), r)
 }
 
+/// Unpolarised Fresnel transmittance of a dielectric interface, 1 - `fr_dielectric`, written as
+/// (t_s + t_p) / 2 with 1 - r^2 = 4 x y / (x + y)^2 for r = (x - y) / (x + y), so that no
+/// difference of nearly equal numbers is formed: accurate where F is close to 1 (grazing angles,
+/// the edge of total internal reflection), which 1 - F in f32 is not. Same arguments as
+/// `fr_dielectric`; total internal reflection gives 0.
+#[inline(always)]
+pub fn ft_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
+    let cos_i = cos_i.clamp(-T::one(), T::one());
+    let inside = cos_i.lt(T::zero());
+    let eta = T::select(inside, T::c(1.0 / eta), T::c(eta));
+    let cos_i = cos_i.abs();
+    let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
+    let tir = sin2_t.ge(T::one());
+    let cos_t = (T::one() - sin2_t).safe_sqrt();
+    let four_xy = T::c(4.0) * eta * cos_i * cos_t;
+    let t_parl = four_xy / (eta * cos_i + cos_t).sqr();
+    let t_perp = four_xy / (cos_i + eta * cos_t).sqr();
+    let t = (t_parl + t_perp) * T::c(0.5);
+    T::select(tir | t.is_nan(), T::zero(), t)
+}
+
 /// A complex number, just enough for the conductor Fresnel equations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Complex {
@@ -287,6 +308,18 @@ mod tests {
             assert!((f - r0_from_eta(eta)).abs() < 1e-15, "eta {eta}");
             // Same from inside.
             assert!((fr_dielectric(-1.0, 1.0 / eta) - r0_from_eta(eta)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn transmittance_is_one_minus_reflectance() {
+        for eta in [1.5, 1.33, 0.7, 2.4] {
+            for i in -100..=100 {
+                let c = i as f64 / 100.0;
+                let (r, t) = (fr_dielectric(c, eta), ft_dielectric(c, eta));
+                assert!((r + t - 1.0).abs() < 1e-12, "eta {eta} cos {c}: F {r} + T {t}");
+                assert!((0.0..=1.0).contains(&t));
+            }
         }
     }
 

@@ -4,8 +4,8 @@
 //! code the batch path and the renderer run.
 //!
 //! Each query is a batch of one through `batch::f_batch_at`, `pdf_batch_at` and
-//! `sample_batch_flags_at`; the directions are normalised in f64 first, as a caller of the batch
-//! path passes unit vectors in f32.
+//! `sample_batch_flags_at`; directions that are not unit vectors are normalised in f64 first, as a
+//! caller of the batch path passes unit vectors in f32.
 
 use super::Scatter;
 use crate::batch::{SampleOut, f_batch_at, pdf_batch_at, sample_batch_flags_at};
@@ -22,8 +22,13 @@ pub struct AtLevel<'a> {
     pub level: Level,
 }
 
+/// `w` as the batch path receives it: unchanged where it is a unit vector to f32 precision (a
+/// sampled wi handed back, as a renderer does), else normalised in f64 first.
 fn unit(w: Vec3) -> Option<Vec3> {
     let l = w.length();
+    if (l - 1.0).abs() <= 1e-6 {
+        return Some(w);
+    }
     (l.is_finite() && l > 0.0).then(|| w / l).filter(|u| u.is_finite())
 }
 
@@ -39,6 +44,13 @@ fn one(w: &[[f32; 1]; 3]) -> [&[f32]; 3] {
 fn canonical(v: f64) -> f64 {
     const BELOW_ONE_F32: f64 = 1.0 - 1.0 / 16_777_216.0;
     if v.is_finite() { v.clamp(0.0, BELOW_ONE_F32) } else { 0.0 }
+}
+
+impl AtLevel<'_> {
+    /// Whether queries run in f32 lanes (a SIMD level this CPU has), not the f64 scalar level.
+    fn f32_lanes(&self) -> bool {
+        self.level.available() && self.level != Level::Scalar
+    }
 }
 
 impl Scatter for AtLevel<'_> {
@@ -92,13 +104,18 @@ impl Scatter for AtLevel<'_> {
     fn reciprocity(&self) -> Reciprocity {
         self.bsdf.reciprocity()
     }
-    /// f32 lanes agree with f64 to about 1e-5 relative (tests/batch.rs); the identities are
-    /// held to 1e-4 there, 1e-6 at the f64 scalar level.
     /// The f64 density of the same BSDF: sampling at the level is tested against it.
     fn quadrature_pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
         self.bsdf.pdf(wo, wi)
     }
+    /// f32 lanes agree with f64 to about 1e-5 relative (tests/batch.rs); the identities are
+    /// held to 1e-4 there, 1e-6 at the f64 scalar level.
     fn tolerance(&self) -> f64 {
-        if self.level.available() && self.level != Level::Scalar { 1e-4 } else { 1e-6 }
+        if self.f32_lanes() { 1e-4 } else { 1e-6 }
+    }
+    /// A sampled direction computed in f32 (a reflection or refraction of wo about a facet normal)
+    /// carries a few ulps of 1 in each component: 4 of 2^-24 here.
+    fn direction_error(&self) -> f64 {
+        if self.f32_lanes() { 4.0 / 16_777_216.0 } else { 0.0 }
     }
 }

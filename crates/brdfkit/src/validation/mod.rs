@@ -93,6 +93,13 @@ pub trait Scatter: Sync {
     fn quadrature_pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
         self.pdf(wo, wi)
     }
+    /// The absolute error of each component of a direction the model computes and returns (a
+    /// sampled wi): a few f32 ulps of 1 at a SIMD level, 0 in f64. Where a lobe is sharp and the
+    /// half vector of a grazing pair is short, pdf(wo, wi) changes by more than `tolerance` within
+    /// that error, and the consistency check accepts any value within it.
+    fn direction_error(&self) -> f64 {
+        0.0
+    }
 }
 
 impl Scatter for Bsdf {
@@ -491,6 +498,33 @@ pub fn check_energy(bsdf: &dyn Scatter, opts: &CheckOptions) -> CheckResult {
 // ---------------------------------------------------------------------------------------------
 // Sampling consistency
 
+/// How far a sample's f and pdf lie outside the values f() and pdf() take within the rounding of
+/// the sampled direction (`Scatter::direction_error` on each component, either way), relative to
+/// the larger magnitude: 0 when some direction the returned wi may stand for gives them.
+fn distance_within_rounding(bsdf: &dyn Scatter, wo: Vec3, wi: Vec3, f: Rgb, pdf: f64, mode: TransportMode) -> f64 {
+    let e = bsdf.direction_error();
+    let at = |w: Vec3| {
+        let v = bsdf.f(wo, w, mode);
+        [v[0], v[1], v[2], bsdf.pdf(wo, w)]
+    };
+    let (mut lo, mut hi) = (at(wi), at(wi));
+    for k in 0..3 {
+        for s in [-1.0, 1.0] {
+            let mut w = wi;
+            w[k] += s * e;
+            for (c, v) in at(w).into_iter().enumerate() {
+                lo[c] = lo[c].min(v);
+                hi[c] = hi[c].max(v);
+            }
+        }
+    }
+    let outside = |v: f64, l: f64, h: f64| {
+        let m = v.abs().max(h.abs());
+        if m > 0.0 { ((l - v).max(v - h).max(0.0)) / m } else { 0.0 }
+    };
+    [f[0], f[1], f[2], pdf].into_iter().enumerate().map(|(c, v)| outside(v, lo[c], hi[c])).fold(0.0, f64::max)
+}
+
 /// sample_f's returned f and pdf equal f() and pdf() at the sampled direction.
 pub fn check_sampling_consistency(bsdf: &dyn Scatter, opts: &CheckOptions) -> CheckResult {
     let mut s = Sampler::new(opts.seed, 13);
@@ -508,9 +542,10 @@ pub fn check_sampling_consistency(bsdf: &dyn Scatter, opts: &CheckOptions) -> Ch
             count += 1;
             let f = bsdf.f(wo, smp.wi, mode);
             let p = bsdf.pdf(wo, smp.wi);
-            let df = rel_diff(smp.f, f);
-            let dp = if p.max(smp.pdf) > 0.0 { (p - smp.pdf).abs() / p.max(smp.pdf) } else { 0.0 };
-            let d = df.max(dp);
+            let mut d = rel_diff(smp.f, f).max(rel_diff(Rgb::splat(smp.pdf), Rgb::splat(p)));
+            if d > bsdf.tolerance() && bsdf.direction_error() > 0.0 {
+                d = d.min(distance_within_rounding(bsdf, wo, smp.wi, smp.f, smp.pdf, mode));
+            }
             if d > worst {
                 worst = d;
                 at = format!("wo {wo}, wi {}: f {} vs {f}, pdf {} vs {p}", smp.wi, smp.f, smp.pdf);

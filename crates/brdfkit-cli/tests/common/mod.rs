@@ -1,0 +1,62 @@
+//! What every command-line test needs: run the binary, read a success, check a failure.
+#![allow(dead_code)] // each test binary uses its own part
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// The binary under test with `args`.
+pub fn brdfkit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_brdfkit")).args(args).output().expect("brdfkit runs")
+}
+
+/// The binary with `args` and `stdin` written to its standard input (closed at once if `None`).
+pub fn brdfkit_stdin(args: &[&str], stdin: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_brdfkit"));
+    c.args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    let mut child = c.spawn().expect("brdfkit runs");
+    if let Some(s) = stdin {
+        child.stdin.take().unwrap().write_all(s.as_bytes()).unwrap();
+    } else {
+        drop(child.stdin.take());
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// The standard output of a run that must succeed.
+pub fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A refused run: exit status 2, exactly one line on stderr, `error: ...` containing `needle`, no
+/// panic or backtrace, nothing on stdout.
+pub fn one_line_error(o: &Output, needle: &str) {
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "one line: {e:?}");
+    assert!(e.starts_with("error: ") && e.contains(needle), "expected '{needle}' in: {e}");
+    assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
+    assert!(o.stdout.is_empty(), "no partial output: {}", String::from_utf8_lossy(&o.stdout));
+}
+
+/// A fresh, empty folder for one test of this binary.
+pub fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("brdfkit-{}-{tag}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A file of the measured data beside the repository (../shared/data); a test that needs it fails
+/// when it is missing.
+pub fn shared(rel: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(rel);
+    assert!(p.exists(), "missing shared data {}", p.display());
+    p
+}
+
+/// A path as the argument it is.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
