@@ -2,7 +2,7 @@
 //! ../shared/data/merl-fits), and the bad inputs of the data-driven model, each one error line
 //! and exit status 2.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 mod common;

@@ -155,16 +155,19 @@ fn upper<T: Real>(w: V3<T>) -> V3<T> {
 }
 
 /// cos^e(theta_h) of the direction of h (of squared length `len2`, upper hemisphere; 0 below),
-/// as exp(e/2 ln(1 - sin^2)) with sin^2 = (x^2 + y^2) / len2 and ln(1 + x) by Goldberg's form
-/// ln(u) x / (u - 1), u = 1 + x (Goldberg 1991, "What every computer scientist should know about
-/// floating-point arithmetic", thm. 4). cos itself, close to 1 in a sharp lobe, carries 2^-24 of
-/// relative rounding in f32, which the power multiplies by e (1e-4 at e = 2000); sin^2 does not.
+/// as exp(e/2 ln cos^2). Near the axis (sin^2 < 1/2) ln cos^2 = ln(1 - sin^2) with
+/// sin^2 = (x^2 + y^2) / len2 and ln(1 + x) in Goldberg's form ln(u) x / (u - 1), u = 1 + x
+/// (Goldberg 1991, "What every computer scientist should know about floating-point arithmetic",
+/// thm. 4): cos itself, close to 1 in a sharp lobe, carries 2^-24 of relative rounding in f32,
+/// which the power multiplies by e (1e-4 at e = 2000), and sin^2 does not. Away from the axis,
+/// ln(z^2 / len2), where 1 - sin^2 would cancel instead.
 #[inline(always)]
 fn cos_power<T: Real>(h: V3<T>, len2: T, e: T) -> T {
     let x = -(h.x * h.x + h.y * h.y) / len2;
     let u = T::one() + x;
-    let ln_cos2 = T::select(u.eq(T::one()), x, u.ln() * x / (u - T::one()));
-    (ln_cos2 * e * T::c(0.5)).exp().keep(h.z.gt(T::zero()) & u.gt(T::zero()))
+    let near_axis = T::select(u.eq(T::one()), x, u.ln() * x / (u - T::one()));
+    let ln_cos2 = T::select(x.gt(T::c(-0.5)), near_axis, (h.z * h.z / len2).ln());
+    (ln_cos2 * e * T::c(0.5)).exp().keep(h.z.gt(T::zero()))
 }
 
 /// The Ashikhmin-Shirley exponent ex cos^2 phi + ey sin^2 phi of a unit direction.
