@@ -165,8 +165,10 @@ fn upper<T: Real>(w: V3<T>) -> V3<T> {
 fn cos_power<T: Real>(h: V3<T>, len2: T, e: T) -> T {
     let x = -(h.x * h.x + h.y * h.y) / len2;
     let u = T::one() + x;
-    let near_axis = T::select(u.eq(T::one()), x, u.ln() * x / (u - T::one()));
-    let ln_cos2 = T::select(x.gt(T::c(-0.5)), near_axis, (h.z * h.z / len2).ln());
+    // One logarithm a lane: of u near the axis (corrected to ln(1 + x)), of z^2 / len2 away.
+    let near = x.gt(T::c(-0.5));
+    let l = T::select(near, u, h.z * h.z / len2).ln();
+    let ln_cos2 = T::select(near, T::select(u.eq(T::one()), x, l * x / (u - T::one())), l);
     (ln_cos2 * e * T::c(0.5)).exp().keep(h.z.gt(T::zero()))
 }
 

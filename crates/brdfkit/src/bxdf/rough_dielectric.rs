@@ -12,7 +12,7 @@ use super::specular_transmission::ETA;
 use super::torrance_sparrow::{MASKING, masking_of};
 use super::{BxdfFlags, Dielectric, Masking, MaskingDesc, Model, Reciprocity, Sampled, TransportMode};
 use crate::catalog::{Description, ModelInfo, Param};
-use crate::fresnel::{fr_dielectric, ft_dielectric};
+use crate::fresnel::fresnel_dielectric;
 use crate::lanes::{C3, Mask, Real, V3};
 use crate::material::{DescError, Eta, err, join};
 use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
@@ -104,7 +104,8 @@ impl Model for RoughDielectric {
         // G in canonical order too: the height-correlated sum is not associative in floating point.
         let g4 = self.g_over_4cos(a, b);
         let outside = wo.z.gt(T::zero());
-        let fr_value = d * g4 * fr_dielectric(cos_a, self.eta);
+        let (fr, ft) = fresnel_dielectric(cos_a, self.eta);
+        let fr_value = d * g4 * fr;
         // (1 - F) D G |wi.wm wo.wm| / (|cos_i cos_o| (wi.wm + wo.wm / eta_rel)^2), where
         // (wi.wm + wo.wm / eta_rel)^2 = len2 / eta^2 with wo outside and len2 with wo inside, and
         // radiance carries 1 / eta_rel^2: the two orders differ by eta^2 alone.
@@ -112,7 +113,7 @@ impl Model for RoughDielectric {
             TransportMode::Radiance => T::select(outside, T::one(), T::c(self.eta * self.eta)),
             TransportMode::Importance => T::select(outside, T::c(self.eta * self.eta), T::one()),
         };
-        let ft = d * ft_dielectric(cos_a, self.eta) * g4 * T::c(4.0) * (im * om).abs() / len2 * scale;
+        let ft = d * ft * g4 * T::c(4.0) * (im * om).abs() / len2 * scale;
         C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
     }
 
@@ -123,7 +124,7 @@ impl Model for RoughDielectric {
         }
         let wm = self.distribution.sample_wh(wo, u);
         let om = wo.dot(wm);
-        let (r, t) = (fr_dielectric(om, self.eta), ft_dielectric(om, self.eta));
+        let (r, t) = fresnel_dielectric(om, self.eta);
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
         let reflect = uc.lt(r);
         // Reflection about wm.
@@ -159,7 +160,7 @@ impl Model for RoughDielectric {
         }
         let Half { wm, etap, reflect, valid, .. } = self.half_vector(wo, wi);
         let (om, im) = (wo.dot(wm), wi.dot(wm));
-        let (r, t) = (fr_dielectric(om, self.eta), ft_dielectric(om, self.eta));
+        let (r, t) = fresnel_dielectric(om, self.eta);
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
         let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
         let pt = pdf_wm * im.abs() / (om / etap + im).sqr() * t;

@@ -8,6 +8,20 @@ use crate::lanes::{C3, Real};
 use crate::math::sqr;
 use crate::spectrum::Rgb;
 
+/// The cosines of a dielectric crossing: |cos_i|, the relative index eta_t / eta_i on the side
+/// `cos_i` arrives from, cos_t by Snell's law, and the total-internal-reflection lanes.
+#[inline(always)]
+fn dielectric_cosines<T: Real>(cos_i: T, eta: f64) -> (T, T, T, T::Mask) {
+    let cos_i = cos_i.clamp(-T::one(), T::one());
+    let inside = cos_i.lt(T::zero());
+    let eta = T::select(inside, T::c(1.0 / eta), T::c(eta));
+    let cos_i = cos_i.abs();
+    let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
+    let tir = sin2_t.ge(T::one());
+    let cos_t = (T::one() - sin2_t).safe_sqrt();
+    (cos_i, eta, cos_t, tir)
+}
+
 /// Unpolarised Fresnel reflectance of a dielectric interface (Born & Wolf, "Principles of
 /// Optics", 1.5.2): the mean of the squared s and p amplitude coefficients.
 ///
@@ -16,17 +30,7 @@ use crate::spectrum::Rgb;
 /// the relative index is inverted. Total internal reflection gives 1.
 #[inline(always)]
 pub fn fr_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
-    let cos_i = cos_i.clamp(-T::one(), T::one());
-    let inside = cos_i.lt(T::zero());
-    let eta = T::select(inside, T::c(1.0 / eta), T::c(eta));
-    let cos_i = cos_i.abs();
-    let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
-    let tir = sin2_t.ge(T::one());
-    let cos_t = (T::one() - sin2_t).safe_sqrt();
-    let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    let r = (r_parl * r_parl + r_perp * r_perp) * T::c(0.5);
-    T::select(tir | r.is_nan(), T::one(), r)
+    fresnel_dielectric(cos_i, eta).0
 }
 
 /// Unpolarised Fresnel transmittance of a dielectric interface, 1 - `fr_dielectric`, written as
@@ -36,18 +40,20 @@ pub fn fr_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
 /// `fr_dielectric`; total internal reflection gives 0.
 #[inline(always)]
 pub fn ft_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
-    let cos_i = cos_i.clamp(-T::one(), T::one());
-    let inside = cos_i.lt(T::zero());
-    let eta = T::select(inside, T::c(1.0 / eta), T::c(eta));
-    let cos_i = cos_i.abs();
-    let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
-    let tir = sin2_t.ge(T::one());
-    let cos_t = (T::one() - sin2_t).safe_sqrt();
+    fresnel_dielectric(cos_i, eta).1
+}
+
+/// (`fr_dielectric`, `ft_dielectric`) from one set of cosines, for a model that needs both.
+#[inline(always)]
+pub fn fresnel_dielectric<T: Real>(cos_i: T, eta: f64) -> (T, T) {
+    let (cos_i, eta, cos_t, tir) = dielectric_cosines(cos_i, eta);
+    let (parl, perp) = (eta * cos_i + cos_t, cos_i + eta * cos_t);
+    let r_parl = (eta * cos_i - cos_t) / parl;
+    let r_perp = (cos_i - eta * cos_t) / perp;
+    let r = (r_parl * r_parl + r_perp * r_perp) * T::c(0.5);
     let four_xy = T::c(4.0) * eta * cos_i * cos_t;
-    let t_parl = four_xy / (eta * cos_i + cos_t).sqr();
-    let t_perp = four_xy / (cos_i + eta * cos_t).sqr();
-    let t = (t_parl + t_perp) * T::c(0.5);
-    T::select(tir | t.is_nan(), T::zero(), t)
+    let t = (four_xy / parl.sqr() + four_xy / perp.sqr()) * T::c(0.5);
+    (T::select(tir | r.is_nan(), T::one(), r), T::select(tir | t.is_nan(), T::zero(), t))
 }
 
 /// A complex number, just enough for the conductor Fresnel equations.
