@@ -20,7 +20,8 @@ echo "| material | f (evals/s) | f / ggx-gold f | pdf (evals/s) | sample (sample
 echo "| --- | --- | --- | --- | --- |"
 "$B" list --materials | while read -r name _; do
     json=$("$B" list --materials | sed -n "s/^$name //p")
-    if [[ "$json" == *'"specular-'* || "$json" == *'"dielectric"'* ]] && [[ "$json" != *rough* ]]; then
+    top=$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["type"])' "$json")
+    if [[ "$top" == specular-* || "$top" == dielectric ]]; then
         s=$(rate "$name" sample)
         printf '| %s | (delta) | | | %.3g |\n' "$name" "$s"
         continue

@@ -232,10 +232,8 @@ fn sample_ggx_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> 
 /// microfacet-based BSDFs using the distribution of visible normals"). In the stretched,
 /// unit-roughness configuration with wo at polar angle theta in the xz-plane, the visible slope
 /// density is proportional to (cot theta - x) exp(-x^2 - y^2) for x < cot theta: y is Gaussian and
-/// x is drawn by inverting its CDF
-///   F(x) = cot(theta) sqrt(pi)/2 erfc(-x) + exp(-x^2)/2
-/// with safeguarded Newton iterations. The slopes are then rotated to wo's azimuth and
-/// unstretched.
+/// x is drawn by inverting its CDF (`sample_beckmann_slope_x`). The slopes are then rotated to
+/// wo's azimuth and unstretched.
 #[inline(always)]
 fn sample_beckmann_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> {
     let v = V3::new(wo.x * T::c(ax), wo.y * T::c(ay), wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
@@ -257,42 +255,50 @@ fn sample_beckmann_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V
     V3::select(m.is_finite(), m, V3::c(0.0, 0.0, 1.0))
 }
 
-/// Inverse of the slope CDF described at `sample_beckmann_visible`, by Newton steps kept inside
-/// a shrinking bracket, to the precision of `T`.
+/// The slope x of `sample_beckmann_visible` with CDF proportional to
+///   F(x) = cot sqrt(pi)/2 erfc(-x) + exp(-x^2)/2,   x < cot = cot theta,
+/// inverted in the variable y = erf(x) as Jakob 2014 does ("An improved visible normal
+/// sampling routine for the Beckmann distribution"), where F is nearly linear:
+///   H(y) = 2 F / sqrt(pi) = cot (1 + y) + exp(-erfinv(y)^2) / sqrt(pi),   H'(y) = cot - erfinv(y).
+/// H(y) = u H(erf cot) is solved from Jakob's start y0 = y_max - (1 + y_max) erf(sqrt(-ln u)),
+/// y_max = erf(cot), by Newton steps kept inside the bracket [-1, y_max] (a bisection where a
+/// step would leave it).
 #[inline(always)]
 fn sample_beckmann_slope_x<T: Real>(cot: T, u: T) -> T {
-    let k = cot * T::c(0.5 * PI.sqrt());
     #[inline(always)]
-    fn cdf<T: Real>(k: T, x: T) -> T {
-        k.mul_add((-x).erfc(), T::c(0.5) * (-x * x).exp())
+    fn h<T: Real>(cot: T, y: T, x: T) -> T {
+        cot.mul_add(T::one() + y, (-x * x).exp() * T::c(0.5 * std::f64::consts::FRAC_2_SQRT_PI))
     }
-    let target = u * cdf(k, cot);
-    let mut lo = T::c(-7.0);
-    let mut hi = cot.min(T::c(7.0));
-    let below = target.le(cdf(k, lo));
-    let lim = T::c(0.999_999);
-    let mut x = (u.mul_add(T::c(2.0), -T::one())).clamp(-lim, lim).erfinv().clamp(lo, hi);
-    // f64 converges to 1e-13; f32 lanes to a few ulp.
-    let tol = (T::EPSILON * 450.0).max(1e-13);
-    let max_iter = if T::EPSILON < 1e-10 { 64 } else { 24 };
-    let mut done = below;
+    let lim = T::one() - T::c(T::EPSILON);
+    let y_max = cot.erf().min(lim);
+    let target = u * h(cot, cot.erf(), cot);
+    let mut lo = -lim;
+    let mut hi = y_max;
+    let mut y = (y_max - (T::one() + y_max) * (-u.ln()).safe_sqrt().erf()).clamp(lo, hi);
+    // f64 converges to 1e-13. In f32 lanes the residual's rounding stops the steps short of a
+    // tolerance near y_max, where H' vanishes: four steps (Jakob takes three) reach the
+    // precision that `beckmann_slope_inversion_in_lanes` checks.
+    let tol = T::c((T::EPSILON * 4.0).max(1e-13));
+    let max_iter = if T::EPSILON < 1e-10 { 64 } else { 4 };
+    let mut done = T::Mask::splat(false);
     for _ in 0..max_iter {
+        let x = y.erfinv();
+        let g = h(cot, y, x) - target;
+        let over = g.gt(T::zero());
+        hi = T::select(over, y, hi);
+        lo = T::select(over, lo, y);
+        let newton = y - g / (cot - x);
+        // Closed: a converged step lands on the end of the bracket that y itself became.
+        let inside = newton.ge(lo) & newton.le(hi);
+        let next = T::select(inside, newton, T::c(0.5) * (lo + hi));
+        let conv = (next - y).abs().le(tol) | (hi - lo).le(tol);
+        y = T::select(done, y, next);
+        done = done | conv;
         if done.all() {
             break;
         }
-        let g = cdf(k, x) - target;
-        let over = g.gt(T::zero());
-        hi = T::select(over, x, hi);
-        lo = T::select(over, lo, x);
-        let dg = (cot - x) * (-x * x).exp();
-        let newton = x - g / dg;
-        let inside = dg.gt(T::zero()) & newton.gt(lo) & newton.lt(hi);
-        let next = T::select(inside, newton, T::c(0.5) * (lo + hi));
-        let conv = (next - x).abs().lt(T::c(tol) * (T::one() + x.abs())) | (hi - lo).lt(T::c(tol * 0.1));
-        x = T::select(done, x, next);
-        done = done | conv;
     }
-    T::select(below, T::c(-7.0), x)
+    y.erfinv()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -513,6 +519,43 @@ mod tests {
                     let wh = sample_wh_f64(&d, wo, s.next_2d());
                     assert!(wh.is_finite() && (wh.length() - 1.0).abs() < 1e-9 && wh.z > 0.0, "{d:?} {wh}");
                 }
+            }
+        }
+    }
+
+    /// The f32 inversion at every SIMD level this CPU has, against the f64 CDF.
+    #[test]
+    fn beckmann_slope_inversion_in_lanes() {
+        use crate::lanes::{Kernel, Level, dispatch};
+        struct Invert<'a>(&'a [f32], &'a [f32]);
+        impl Kernel for Invert<'_> {
+            type Output = Vec<f64>;
+            fn run<T: Real>(self) -> Vec<f64> {
+                let mut out = Vec::new();
+                for k in (0..self.0.len()).step_by(T::LANES) {
+                    let x = sample_beckmann_slope_x(T::load(&self.0[k..]), T::load(&self.1[k..]));
+                    out.extend((0..T::LANES).map(|i| x.lane(i)));
+                }
+                out
+            }
+        }
+        let sqrt_pi_2 = 0.5 * PI.sqrt();
+        let (mut cots, mut us) = (Vec::new(), Vec::new());
+        for cot in [0.0f32, 0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 30.0] {
+            for i in 0..256 {
+                cots.push(cot);
+                us.push((i as f32 + 0.5) / 256.0);
+            }
+        }
+        let levels: Vec<Level> = Level::ALL.iter().copied().filter(|l| l.available() && *l != Level::Scalar).collect();
+        eprintln!("Beckmann slope inversion checked at {levels:?}");
+        for level in levels {
+            let xs = dispatch(level, Invert(&cots, &us));
+            for ((&cot, &u), x) in cots.iter().zip(&us).zip(xs) {
+                let cot = cot as f64;
+                let cdf = |x: f64| cot * sqrt_pi_2 * erfc(-x) + 0.5 * (-x * x).exp();
+                let err = (cdf(x) / cdf(cot) - u as f64).abs();
+                assert!(err < 1e-5, "{level}: cot {cot} u {u} x {x}: CDF off by {err}");
             }
         }
     }

@@ -19,16 +19,22 @@ fn horner<T: Real>(x: T, coeffs: &[f64]) -> T {
 }
 
 /// e^x: x = n ln 2 + r with |r| <= ln 2 / 2 (ln 2 in two parts), e^r by a degree-7 polynomial,
-/// and 2^n applied in two halves so that results reach both the largest finite float and the
-/// subnormal range.
+/// and 2^n applied in two halves so that results reach the largest finite float.
+///
+/// Results below the smallest normal float (x < ln 2^-126 = -87.3365) are flushed to 0, and the
+/// lanes below it are computed at that bound: on x86 an operation that produces or reads a
+/// subnormal takes a microcode assist of about a hundred cycles, and the tails of the lobes
+/// (Beckmann's exp(-tan^2/alpha^2), Blinn's cos^e, Ward's and Lafortune's lobes) reach it
+/// for most directions. An f32 subnormal carries fewer than 24 significant bits anyway.
 #[inline(always)]
 pub fn exp<T: Lanes>(x: T) -> T {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
     const LN2_HI: f64 = 0.693_359_375;
     const LN2_LO: f64 = -2.121_944_4e-4;
-    // ln of the largest finite f32, and of half the smallest subnormal.
+    // ln of the largest finite f32; a float just above ln of the smallest normal one
+    // (-87.336544...), so that e^LO with the polynomial's rounding stays normal.
     const HI: f64 = 88.722_839;
-    const LO: f64 = -103.972_08;
+    const LO: f64 = -87.336_5;
     let xc = x.clamp(T::c(LO), T::c(HI));
     let n = (xc * T::c(LOG2E)).round();
     let r = n.mul_add(T::c(-LN2_LO), n.mul_add(T::c(-LN2_HI), xc));

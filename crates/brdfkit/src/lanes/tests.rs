@@ -91,7 +91,7 @@ fn cases(op: Op) -> (Vec<f64>, Vec<f64>, f64, f64) {
         |a: f64, b: f64, n: usize| -> Vec<f64> { (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect() };
     let mut s = crate::sampling::Sampler::new(5, 9);
     match op {
-        Op::Exp => (lin(-90.0, 89.0, 20001), vec![0.0; 20001], 4e-7, 0.0),
+        Op::Exp => (lin(-110.0, 89.0, 20001), vec![0.0; 20001], 4e-7, 0.0),
         Op::Ln => {
             let xs: Vec<f64> = (0..20001).map(|i| 10f64.powf(-40.0 + 78.0 * i as f64 / 20000.0)).collect();
             let n = xs.len();
@@ -163,6 +163,12 @@ fn every_level_agrees_with_f64() {
             for k in 0..xs.len() {
                 let want = reference(op, xr[k], yr[k], &table);
                 let g = got[k];
+                // exp flushes below the normal range rather than compute through subnormals.
+                assert!(
+                    !(lanes && matches!(op, Op::Exp)) || g == 0.0 || g >= f32::MIN_POSITIVE as f64,
+                    "{level} exp({}) = {g} is subnormal",
+                    xr[k]
+                );
                 let ok = if want.is_nan() {
                     g.is_nan()
                 } else if want.is_infinite() || (lanes && want.abs() > f32::MAX as f64) {
