@@ -179,6 +179,7 @@ fn a_folder_with_no_table() {
     let out = dir.join("m.safetensors");
     one_line_error(&brdfkit(&["db", "build", s(&dir), "--out", s(&out)]), "holds no MERL table");
     assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -190,6 +191,7 @@ fn tables_of_different_sizes() {
     let out = dir.join("m.safetensors");
     one_line_error(&brdfkit(&["db", "build", s(&dir), "--out", s(&out)]), "tables of different sizes");
     assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

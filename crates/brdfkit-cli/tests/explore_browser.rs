@@ -221,6 +221,7 @@ async fn the_page_in_headless_chromium() {
         .expect("ChromeDriver is not installed: install Debian's chromium-driver (.ci/run does)");
 
     // A data folder with a Cornell file and an angle CSV; a command-line material beside them.
+    common::sweep_stale("brdfkit-explore-browser-");
     let dir = std::env::temp_dir().join(format!("brdfkit-explore-browser-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("data")).unwrap();

@@ -40,12 +40,34 @@ pub fn one_line_error(o: &Output, needle: &str) {
     assert!(o.stdout.is_empty(), "no partial output: {}", String::from_utf8_lossy(&o.stdout));
 }
 
-/// A fresh, empty folder for one test of this binary.
+/// A fresh, empty folder for one test of this binary, `brdfkit-CRATE-TAG-PID` in the system's
+/// temporary folder. The first call of a run removes the folders of earlier runs whose process
+/// is gone (`sweep_stale`): a test that fails, or one whose folder another test of the run still
+/// reads, leaves its folder, and those must not pile up.
 pub fn temp_dir(tag: &str) -> PathBuf {
+    static SWEEP: std::sync::Once = std::sync::Once::new();
+    SWEEP.call_once(|| sweep_stale(&format!("brdfkit-{}-", env!("CARGO_CRATE_NAME"))));
     let d = std::env::temp_dir().join(format!("brdfkit-{}-{tag}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// Remove the folders `PREFIX...-PID` of the system's temporary folder whose process has exited
+/// (no `/proc/PID`); where there is no `/proc`, nothing.
+pub fn sweep_stale(prefix: &str) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix(prefix) else { continue };
+        let Some(pid) = rest.rsplit('-').next().and_then(|p| p.parse::<u32>().ok()) else { continue };
+        if pid != std::process::id() && !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
 }
 
 /// A file of the measured data beside the repository (../shared/data); a test that needs it fails

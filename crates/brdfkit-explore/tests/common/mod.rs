@@ -37,6 +37,8 @@ pub const MERL_SOURCE: &str =
 pub fn data_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
+        // The folder outlives the run (a static is never dropped): remove those of earlier runs.
+        sweep_stale("brdfkit-explore-test-");
         let base = std::env::temp_dir().join(format!("brdfkit-explore-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&base);
         let d = base.join("data");
@@ -150,4 +152,20 @@ pub fn client() -> reqwest::Client {
 /// Relative difference of two RGB values, with an absolute floor.
 pub fn rel_diff(a: [f64; 3], b: Rgb) -> f64 {
     (0..3).map(|k| (a[k] - b[k]).abs() / (b[k].abs().max(1e-6))).fold(0.0, f64::max)
+}
+
+/// Remove the folders `PREFIX-PID` of the system's temporary folder whose process has exited
+/// (no `/proc/PID`); where there is no `/proc`, nothing.
+fn sweep_stale(prefix: &str) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.strip_prefix(prefix).and_then(|p| p.parse::<u32>().ok()) else { continue };
+        if pid != std::process::id() && !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
 }
