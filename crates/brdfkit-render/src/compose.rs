@@ -23,12 +23,29 @@ pub fn label_scale(cell: usize) -> usize {
     if cell >= 150 { 2 } else { 1 }
 }
 
-/// Split a label into at most two lines that fit `max_w` pixels at `scale`, breaking after a
-/// '-', ' ', '.' or ',' where possible; a second line that is still too long is shortened.
+/// Split a label into at most two lines that fit `max_w` pixels at `scale` (`wrap_label_lines`).
 pub fn wrap_label(text: &str, max_w: usize, scale: usize) -> Vec<String> {
-    if font::text_width(text, scale) <= max_w {
-        return vec![text.to_string()];
+    wrap_label_lines(text, max_w, scale, 2)
+}
+
+/// Split a label into at most `max_lines` lines that fit `max_w` pixels at `scale`, breaking
+/// after a '-', ' ', '.' or ',' where possible; a last line that is still too long is shortened
+/// with a trailing "~".
+pub fn wrap_label_lines(text: &str, max_w: usize, scale: usize, max_lines: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut rest = text.to_string();
+    while lines.len() + 1 < max_lines.max(1) && font::text_width(&rest, scale) > max_w {
+        let (first, tail) = split_line(&rest, max_w, scale);
+        lines.push(first);
+        rest = tail;
     }
+    lines.push(font::fit_text(&rest, max_w, scale));
+    lines
+}
+
+/// The longest head of `text` that fits `max_w`, cut after a break character where there is
+/// one, and the rest.
+fn split_line(text: &str, max_w: usize, scale: usize) -> (String, String) {
     let chars: Vec<char> = text.chars().collect();
     let fits = max_w.div_ceil(scale).div_ceil(font::ADVANCE).max(1);
     let mut cut = None;
@@ -47,7 +64,7 @@ pub fn wrap_label(text: &str, max_w: usize, scale: usize) -> Vec<String> {
     });
     let first: String = chars[..cut].iter().collect::<String>().trim_end().to_string();
     let rest: String = chars[cut..].iter().collect::<String>().trim_start().to_string();
-    vec![first, font::fit_text(&rest, max_w, scale)]
+    (first, rest)
 }
 
 /// The layout of a grid picture: `cols` x `rows` cells, each `cell` pixels square, with
@@ -66,7 +83,9 @@ pub fn labelled_grid(img: &Image, layout: &GridLayout, exposure: f64, tonemap: T
     let GridLayout { cols, rows, cell, labels, title } = *layout;
     let src = Raster::from_image(img, exposure, tonemap);
     let scale = label_scale(cell);
-    let wrapped: Vec<Vec<String>> = labels.iter().map(|l| wrap_label(l, cell.saturating_sub(6), scale)).collect();
+    // Up to three lines, so that a long name ("ashikhmin-shirley-aluminium") is not cut.
+    let wrapped: Vec<Vec<String>> =
+        labels.iter().map(|l| wrap_label_lines(l, cell.saturating_sub(6), scale, 3)).collect();
     let lines = wrapped.iter().map(Vec::len).max().unwrap_or(1);
     let line_h = font::line_height(scale);
     let band = lines * line_h + 6;
@@ -350,6 +369,23 @@ mod tests {
             vec!["ashikhmin-", "shirley"]
         );
         assert_eq!(wrap_label("short", 100, 1), vec!["short"]);
+        let w = font::text_width("ashikhmin-", 2);
+        assert_eq!(
+            wrap_label_lines("ashikhmin-shirley-aluminium", w, 2, 3),
+            vec!["ashikhmin-", "shirley-", "aluminium"]
+        );
+        assert_eq!(wrap_label("ashikhmin-shirley-aluminium", w, 2), vec!["ashikhmin-", "shirley-a~"]);
+    }
+
+    /// No gallery label is shortened at the gallery's default cell size.
+    #[test]
+    fn gallery_labels_fit_whole() {
+        let cell = 160;
+        for (name, _) in brdfkit::catalog::GALLERY {
+            let lines = wrap_label_lines(name, cell - 6, label_scale(cell), 3);
+            assert!(lines.iter().all(|l| !l.ends_with('~')), "{name}: {lines:?}");
+            assert_eq!(lines.concat().replace(' ', ""), name.replace(' ', ""), "{name}: {lines:?}");
+        }
     }
 
     #[test]
