@@ -270,8 +270,9 @@ fn sample_beckmann_slope_x<T: Real>(cot: T, u: T) -> T {
         cot.mul_add(T::one() + y, (-x * x).exp() * T::c(0.5 * std::f64::consts::FRAC_2_SQRT_PI))
     }
     let lim = T::one() - T::c(T::EPSILON);
-    let y_max = cot.erf().min(lim);
-    let target = u * h(cot, cot.erf(), cot);
+    let erf_cot = cot.erf();
+    let y_max = erf_cot.min(lim);
+    let target = u * h(cot, erf_cot, cot);
     let mut lo = -lim;
     let mut hi = y_max;
     let mut y = (y_max - (T::one() + y_max) * (-u.ln()).safe_sqrt().erf()).clamp(lo, hi);

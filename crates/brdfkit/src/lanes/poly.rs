@@ -23,9 +23,10 @@ fn horner<T: Real>(x: T, coeffs: &[f64]) -> T {
 ///
 /// Results below the smallest normal float (x < ln 2^-126 = -87.3365) are flushed to 0, and the
 /// lanes below it are computed at that bound: on x86 an operation that produces or reads a
-/// subnormal takes a microcode assist of about a hundred cycles, and the tails of the lobes
-/// (Beckmann's exp(-tan^2/alpha^2), Blinn's cos^e, Ward's and Lafortune's lobes) reach it
-/// for most directions. An f32 subnormal carries fewer than 24 significant bits anyway.
+/// subnormal takes a microcode assist of about a hundred cycles, and Beckmann's
+/// exp(-tan^2/alpha^2) and its Smith term reach that range for most random pairs (the tails of
+/// Blinn's, Ward's and Lafortune's lobes can too). An f32 subnormal carries fewer than 24
+/// significant bits anyway.
 #[inline(always)]
 pub fn exp<T: Lanes>(x: T) -> T {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
