@@ -1,6 +1,7 @@
 //! `brdfkit`: evaluate, sample, check, benchmark, tabulate and render reflection models from the
 //! command line.
 
+mod args;
 mod cmd;
 mod common;
 

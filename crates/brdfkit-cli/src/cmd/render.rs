@@ -6,7 +6,7 @@ use crate::common;
 use anyhow::{Result, anyhow};
 use brdfkit::Rgb;
 use brdfkit_render::compose::{CellLighting, parse_light, parse_numbers};
-use brdfkit_render::image::output_kind;
+use brdfkit_render::image::{OutputKind, output_kind};
 use brdfkit_render::render::tile_count;
 use brdfkit_render::{EnvMap, Integrator, Light, Rendered, Scene, Settings, ToneMap};
 use std::path::{Path, PathBuf};
@@ -51,26 +51,44 @@ pub struct LightArgs {
 /// Output options shared by the image commands.
 #[derive(clap::Args, Clone, Debug)]
 pub struct OutputArgs {
-    /// Exposure in stops for PNG output (multiplies radiance by 2^EV)
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub exposure: f64,
-    /// Tone mapping for PNG output: clamp, reinhard or aces
-    #[arg(long, default_value = "clamp")]
-    pub tonemap: String,
-    /// No progress bar
+    /// Exposure in stops for PNG output (multiplies radiance by 2^EV); by default chosen from the
+    /// environment map's mean radiance (0 under the studio and lights)
+    #[arg(long, value_parser = crate::args::real(-64.0, 64.0), allow_negative_numbers = true)]
+    pub exposure: Option<f64>,
+    /// Tone mapping for PNG output: clamp (default), reinhard or aces
+    #[arg(long)]
+    pub tonemap: Option<String>,
+    /// No progress bar, no notes on stderr
     #[arg(long, short)]
     pub quiet: bool,
 }
 
+/// What `OutputArgs` resolve to for one output file.
+#[derive(Clone, Copy, Debug)]
+pub struct Exposure {
+    /// The stops given with `--exposure`, or None for the command's automatic choice.
+    pub stops: Option<f64>,
+    pub tonemap: ToneMap,
+}
+
 impl OutputArgs {
-    /// The checked exposure and tone map.
-    pub fn parse(&self) -> Result<(f64, ToneMap)> {
-        if !self.exposure.is_finite() || self.exposure.abs() > 64.0 {
-            return Err(anyhow!("--exposure must be a number of stops in [-64, 64], got {}", self.exposure));
+    /// The checked exposure and tone map for `out`. Both apply to PNG only: given for an EXR
+    /// (linear data, written as computed) they are refused rather than silently ignored.
+    pub fn parse(&self, out: &Path) -> Result<Exposure> {
+        if output_kind(out).map_err(|e| anyhow!("{e}"))? == OutputKind::Exr {
+            for (given, name) in [(self.exposure.is_some(), "--exposure"), (self.tonemap.is_some(), "--tonemap")] {
+                if given {
+                    return Err(anyhow!(
+                        "{name} applies to PNG output only; '{}' is EXR, written as linear radiance",
+                        out.display()
+                    ));
+                }
+            }
         }
-        let t = ToneMap::from_name(&self.tonemap)
-            .ok_or_else(|| anyhow!("--tonemap must be one of {}, got '{}'", ToneMap::NAMES.join(", "), self.tonemap))?;
-        Ok((self.exposure, t))
+        let name = self.tonemap.as_deref().unwrap_or("clamp");
+        let tonemap = ToneMap::from_name(name)
+            .ok_or_else(|| anyhow!("--tonemap must be one of {}, got '{name}'", ToneMap::NAMES.join(", ")))?;
+        Ok(Exposure { stops: self.exposure, tonemap })
     }
 }
 
@@ -148,6 +166,24 @@ pub fn load_env(name: &str) -> Result<Option<Arc<EnvMap>>> {
 }
 
 impl Lighting {
+    /// The exposure of a PNG: the stops given, else those that bring a map file's mean
+    /// luminance to middle grey (`EnvMap::auto_exposure`), said on stderr unless `quiet`;
+    /// 0 under the studio (made to be seen at 0) or lights alone.
+    pub fn exposure(&self, given: Option<f64>, out: &Path, quiet: bool) -> f64 {
+        if let Some(s) = given {
+            return s;
+        }
+        let Some(env) = self.env.as_ref().filter(|e| e.name() != "studio") else { return 0.0 };
+        let ev = env.auto_exposure();
+        if !quiet && output_kind(out).ok() == Some(OutputKind::Png) {
+            eprintln!(
+                "note: exposure {ev:+.2} stops, chosen from the environment's mean luminance {:.4} (--exposure sets it)",
+                env.mean_luminance()
+            );
+        }
+        ev
+    }
+
     /// The part that the cells of a grid share.
     pub fn cells(&self) -> CellLighting {
         CellLighting {
@@ -235,13 +271,14 @@ pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
     check_output(&a.out, &["exr", "png"])?;
     output_kind(&a.out).map_err(|e| anyhow!("{e}"))?;
-    let (exposure, tonemap) = a.output.parse()?;
+    let ex = a.output.parse(&a.out)?;
     let lit = a.light.resolve()?;
     lit.settings.validate(a.width, a.height).map_err(|e| anyhow!("{e}"))?;
+    let exposure = lit.exposure(ex.stops, &a.out, a.output.quiet);
     let mut scene = Scene::single(bsdf, lit.env, a.width, a.height);
     scene.lights = lit.lights;
     scene.ambient = lit.ambient;
     scene.show_background = lit.show_background;
     let out = render_with_progress(&scene, &lit.settings, a.output.quiet, "render")?;
-    out.image.save(&a.out, exposure, tonemap).map_err(|e| anyhow!("{e}"))
+    out.image.save(&a.out, exposure, ex.tonemap).map_err(|e| anyhow!("{e}"))
 }

@@ -28,7 +28,8 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
     super::render::check_output(&a.out, &["png", "exr"])?;
-    let (exposure, tonemap) = a.output.parse()?;
+    let ex = a.output.parse(&a.out)?;
+    let (exposure, tonemap) = (ex.stops.unwrap_or(0.0), ex.tonemap);
     if a.size < 8 || a.size > 4096 {
         return Err(anyhow!("--size must be in [8, 4096] pixels, got {}", a.size));
     }

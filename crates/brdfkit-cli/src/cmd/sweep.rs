@@ -6,7 +6,7 @@ use crate::common;
 use anyhow::{Result, anyhow};
 use brdfkit_render::Scene;
 use brdfkit_render::compose::{GridLayout, Vary, cells_tile_count, labelled_grid, render_cells, sweep_materials};
-use brdfkit_render::image::OutputKind;
+use brdfkit_render::image::{OutputKind, output_kind};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -20,8 +20,8 @@ pub struct Args {
     vary: Vec<String>,
     #[command(flatten)]
     light: LightArgs,
-    /// Size of each sphere's cell in pixels
-    #[arg(long, default_value_t = 192)]
+    /// Size of each sphere's cell in pixels, [16, 2048]
+    #[arg(long, default_value_t = 192, value_parser = crate::args::whole(16, 2048), allow_negative_numbers = true)]
     cell: usize,
     /// Title over the picture (PNG only); none by default
     #[arg(long)]
@@ -40,15 +40,16 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let (loaded, _) = common::material(&a.material)?;
     check_output(&a.out, &["png", "exr"])?;
-    let (exposure, tonemap) = a.output.parse()?;
-    if a.cell < 16 || a.cell > 2048 {
-        return Err(anyhow!("--cell must be in [16, 2048] pixels, got {}", a.cell));
+    let ex = a.output.parse(&a.out)?;
+    if a.title.is_some() && output_kind(&a.out).ok() == Some(OutputKind::Exr) {
+        return Err(anyhow!("--title applies to PNG output only; '{}' is EXR, written without labels", a.out.display()));
     }
     let varies: Vec<Vary> =
         a.vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(|e| anyhow!("{e}"))?;
     let sweep =
         sweep_materials(&loaded.desc.to_value(), &varies, loaded.base.as_deref()).map_err(|e| anyhow!("{e}"))?;
     let lit = a.light.resolve()?;
+    let exposure = lit.exposure(ex.stops, &a.out, a.output.quiet);
     let labels: Vec<String> = sweep.cells.iter().map(|c| c.label.clone()).collect();
     let bsdfs: Vec<_> = sweep.cells.into_iter().map(|c| c.bsdf).collect();
     let image = if a.shared_scene {
@@ -64,8 +65,8 @@ pub fn run(a: Args) -> Result<()> {
             render_cells(&bsdfs, sweep.cols, a.cell, &cells, &lit.settings, Some(done)).map_err(|e| anyhow!("{e}"))
         })?
     };
-    match brdfkit_render::image::output_kind(&a.out).map_err(|e| anyhow!("{e}"))? {
-        OutputKind::Exr => image.save(&a.out, exposure, tonemap).map_err(|e| anyhow!("{e}")),
+    match output_kind(&a.out).map_err(|e| anyhow!("{e}"))? {
+        OutputKind::Exr => image.save(&a.out, exposure, ex.tonemap).map_err(|e| anyhow!("{e}")),
         OutputKind::Png => {
             let layout = GridLayout {
                 cols: sweep.cols,
@@ -74,7 +75,7 @@ pub fn run(a: Args) -> Result<()> {
                 labels: &labels,
                 title: a.title.as_deref(),
             };
-            labelled_grid(&image, &layout, exposure, tonemap).save_png(&a.out).map_err(|e| anyhow!("{e}"))
+            labelled_grid(&image, &layout, exposure, ex.tonemap).save_png(&a.out).map_err(|e| anyhow!("{e}"))
         }
     }
 }

@@ -47,6 +47,9 @@ pub(crate) const PDF: usize = 3;
 /// must be indexable by the 32-bit signed offsets of the SIMD gathers.
 pub const MAX_PIXELS: usize = 1 << 29;
 
+/// The linear value that `EnvMap::auto_exposure` gives the map's mean luminance.
+pub const AUTO_EXPOSURE_KEY: f64 = 0.18;
+
 /// Widest map whose columns a cell's alias entry can name.
 pub const MAX_WIDTH: usize = 1 << 16;
 
@@ -63,6 +66,8 @@ pub struct EnvMap {
     pub(crate) row_alias: Vec<u32>,
     /// One alias table over the W cells of each row, row after row (`CellAlias` bits).
     pub(crate) cols: Table<u32>,
+    /// The mean luminance over the sphere of directions (solid-angle weighted).
+    mean_luminance: f64,
     name: String,
 }
 
@@ -181,6 +186,8 @@ impl EnvMap {
             row_p: rows.iter().map(|a| a.p).collect(),
             row_alias: rows.iter().map(|a| a.alias).collect(),
             cols,
+            // The weights sum luminance x (c0 - c1); a cell's solid angle is (c0 - c1) 2 pi / W.
+            mean_luminance: total * (2.0 * PI / w as f64) / (4.0 * PI),
             name: name.to_string(),
         })
     }
@@ -204,6 +211,19 @@ impl EnvMap {
     pub fn studio(height: usize) -> EnvMap {
         let img = studio::studio_image(height.max(8));
         EnvMap::from_image(&img, "studio").expect("the studio environment is valid")
+    }
+
+    /// The mean luminance (Rec. 709) of the map over the sphere of directions: the radiance a
+    /// white Lambertian surface reflects under a uniform map of the same power.
+    pub fn mean_luminance(&self) -> f64 {
+        self.mean_luminance
+    }
+
+    /// The exposure in stops that maps the map's mean luminance to middle grey (0.18, the key of
+    /// Reinhard et al. 2002), so that a sphere under any map reads at once; every material under
+    /// one map gets the same exposure, so that renders compare.
+    pub fn auto_exposure(&self) -> f64 {
+        (AUTO_EXPOSURE_KEY / self.mean_luminance).log2().clamp(-64.0, 64.0)
     }
 
     /// The name given when the map was built (a file path, "studio" or "constant").
@@ -347,5 +367,25 @@ mod tests {
             let p = env.pdf(d) * 4.0 * PI;
             assert!(p > 0.5 && p < 2.0, "{p}");
         }
+    }
+
+    #[test]
+    fn mean_luminance_and_auto_exposure() {
+        // A constant map's mean is its luminance; the exposure maps it to the key.
+        let env = EnvMap::constant(Rgb::new(0.5, 1.0, 2.0));
+        let l = 0.2126 * 0.5 + 0.7152 * 1.0 + 0.0722 * 2.0;
+        assert!((env.mean_luminance() / l - 1.0).abs() < 1e-3, "{}", env.mean_luminance());
+        assert!((l * 2f64.powf(env.auto_exposure()) - AUTO_EXPOSURE_KEY).abs() < 1e-3);
+        // A map bright in one hemisphere only has half the mean of a uniform one: the weights are
+        // per solid angle, not per texel.
+        let (w, h) = (64, 32);
+        let mut img = Image::filled(w, h, [0.0; 3]);
+        for y in 0..h / 2 {
+            for x in 0..w {
+                img.set(x, y, [1.0; 3]);
+            }
+        }
+        let half = EnvMap::from_image(&img, "half").unwrap();
+        assert!((half.mean_luminance() - 0.5).abs() < 0.05, "{}", half.mean_luminance());
     }
 }
