@@ -19,9 +19,9 @@ BLINN='{"type":"blinn-phong","diffuse":[0.5,0.1,0.1],"specular":0.4,"exponent":2
 
 # One sphere, path traced, under the studio and under an HDR environment map.
 "$B" render "$GOLD" --width 320 --height 320 --quiet --out "$OUT/render-gold-studio.png"
-"$B" render "$GOLD" --env "$GRACE" --width 320 --height 320 --spp 256 --exposure 3 --tonemap aces --quiet \
+"$B" render "$GOLD" --env "$GRACE" --width 320 --height 320 --spp 256 --tonemap aces --quiet \
     --out "$OUT/render-gold-grace.png"
-"$B" render "$GLASS" --env "$GRACE" --width 320 --height 320 --spp 256 --max-depth 8 --exposure 3 --tonemap aces --quiet \
+"$B" render "$GLASS" --env "$GRACE" --width 320 --height 320 --spp 256 --max-depth 8 --tonemap aces --quiet \
     --out "$OUT/render-glass-grace.png"
 
 # Classic local shading (ambient + point lights), as in the slides of the seed.

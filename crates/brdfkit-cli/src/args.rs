@@ -39,7 +39,8 @@ pub fn whole(lo: usize, hi: usize) -> impl Fn(&str) -> Result<usize, String> + C
 pub fn whole_u64(lo: u64, hi: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
     move |s| {
         let t = s.trim().replace('_', "");
-        if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit())
+        if !t.is_empty()
+            && t.bytes().all(|b| b.is_ascii_digit())
             && let Ok(v) = t.parse::<u64>()
             && (lo..=hi).contains(&v)
         {

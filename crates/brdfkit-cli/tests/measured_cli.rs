@@ -15,7 +15,21 @@ fn tabulate_a_material_then_use_the_table() {
         out.to_str().unwrap(),
         "--quiet",
     ]));
-    assert!(s.contains("missing bins"), "{s}");
+    // The report is on stderr; with --quiet nothing is printed at all.
+    assert!(s.is_empty(), "{s}");
+    let j: serde_json::Value = serde_json::from_str(&ok(&brdfkit(&[
+        "tabulate",
+        r#"{"type":"lambertian","reflectance":[0.6,0.4,0.2]}"#,
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ])))
+    .unwrap();
+    assert!(j["missing_bins_below_horizon"].as_u64().unwrap() > 0, "{j}");
+    let other = dir.join("other.binary");
+    let o = brdfkit(&["tabulate", r#"{"type":"lambertian","reflectance":0.5}"#, "--out", other.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing bins"), "the report goes to stderr");
+    assert!(o.stdout.is_empty());
     assert_eq!(std::fs::metadata(&out).unwrap().len(), brdfkit::measured::merl::FILE_BYTES);
     let m = format!(r#"{{"type":"measured","file":"{}"}}"#, out.display());
     let pairs = dir.join("pairs.txt");
@@ -43,14 +57,14 @@ fn tabulate_samples_and_synth() {
     text.push_str("0,0,-1,0,0,1,1,1,1\n");
     std::fs::write(&csv, text).unwrap();
     let out = dir.join("s.binary");
-    let s = ok(&brdfkit(&["tabulate", "--samples", csv.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]));
-    assert!(
-        s.contains("records: 2001")
-            && s.contains("binned: 2000")
-            && s.contains("skipped (a direction at or below the surface): 1"),
+    let s = ok(&brdfkit(&["tabulate", "--samples", csv.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]));
+    let j: serde_json::Value = serde_json::from_str(&s).unwrap();
+    assert_eq!(
+        (j["records"].as_u64(), j["binned"].as_u64(), j["skipped_below_horizon"].as_u64()),
+        (Some(2001), Some(2000), Some(1)),
         "{s}"
     );
-    assert!(s.contains("empty bins: ") && s.contains("filled from the nearest bins with data: "), "{s}");
+    assert!(j["empty_bins"].as_u64().unwrap() > 0 && j["filled_bins"].as_u64().unwrap() > 0, "{s}");
     let db = dir.join("db");
     let s = ok(&brdfkit(&["synth", "--count", "2", "--out", db.to_str().unwrap(), "--quiet", "--seed", "3"]));
     assert!(s.contains("wrote 2 tables"), "{s}");

@@ -140,7 +140,8 @@ fn empty_bins_are_filled_unless_no_fill() {
     let csv = dir.join("s.csv");
     std::fs::write(&csv, text).unwrap();
     let filled = dir.join("filled.binary");
-    let s1 = ok(&brdfkit(&["tabulate", "--samples", csv.to_str().unwrap(), "--out", filled.to_str().unwrap(), "-q"]));
+    let s1 =
+        ok(&brdfkit(&["tabulate", "--samples", csv.to_str().unwrap(), "--out", filled.to_str().unwrap(), "--json"]));
     let kept = dir.join("kept.binary");
     let s2 = ok(&brdfkit(&[
         "tabulate",
@@ -149,29 +150,29 @@ fn empty_bins_are_filled_unless_no_fill() {
         "--out",
         kept.to_str().unwrap(),
         "--no-fill",
-        "-q",
+        "--json",
     ]));
     let count = |s: &str, key: &str| -> u64 {
-        let l = s.lines().find(|l| l.starts_with(key)).unwrap_or_else(|| panic!("no '{key}' in {s}"));
-        l[key.len()..].split_whitespace().next().unwrap().parse().unwrap()
+        let j: serde_json::Value = serde_json::from_str(s).unwrap();
+        j[key].as_u64().unwrap_or_else(|| panic!("no '{key}' in {s}"))
     };
-    let key = "filled from the nearest bins with data: ";
+    let key = "filled_bins";
     assert!(count(&s1, key) > 0, "{s1}");
     assert_eq!(count(&s2, key), 0, "{s2}");
-    assert_eq!(count(&s1, "empty bins: "), count(&s2, "empty bins: "));
+    assert_eq!(count(&s1, "empty_bins"), count(&s2, "empty_bins"));
     let with = normal_incidence(&filled, &dir);
     let without = normal_incidence(&kept, &dir);
     assert!((with - 0.1).abs() < 1e-4, "filled table at normal incidence: {with}");
     assert_eq!(without, 0.0, "--no-fill table at normal incidence: {without}");
     // The filled table is a valid table with no missing bin above the horizon.
     let t = brdfkit::measured::merl::MerlTable::read(&filled).unwrap();
-    let missing = (count(&s1, "empty bins: ") - count(&s1, key)) as usize;
+    let missing = (count(&s1, "empty_bins") - count(&s1, key)) as usize;
     assert_eq!(t.missing_bins(), missing, "{s1}");
     // Only bins below the horizon (361,784 in all, some of which got samples) stay missing.
     assert!(missing <= 361_784, "{s1}");
     assert_eq!(
         brdfkit::measured::merl::MerlTable::read(&kept).unwrap().missing_bins() as u64,
-        count(&s2, "empty bins: ")
+        count(&s2, "empty_bins")
     );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -107,7 +107,7 @@ fn bad_input_gives_one_line_and_no_file() {
         &out,
     );
     // Sizes and sample counts.
-    refused_without_file(&brdfkit(&["render", m, "--width", "0", "--out", o]), "image size", &out);
+    refused_without_file(&brdfkit(&["render", m, "--width", "0", "--out", o]), "[1, 65536]", &out);
     refused_without_file(&brdfkit(&["render", m, "--spp", "100000000", "--out", o]), "--spp", &out);
     refused_without_file(&brdfkit(&["render", m, "--spp", "0", "--out", o]), "--spp", &out);
     refused_without_file(

@@ -205,6 +205,7 @@ fn run_job(job: &Job, bsdf: &Bsdf, spec: &RenderSpec, env: Arc<EnvMap>, pool: &r
             max_depth: spec.max_depth,
             seed: pass as u64,
             stratify: true,
+            clamp: None,
         };
         let rendered = match pool.install(|| brdfkit_render::render(&scene, &settings, None)) {
             Ok(r) => r,

@@ -115,7 +115,8 @@ pub fn tile_count() -> usize {
 }
 
 fn spheres(measured: &Bsdf, fitted: &Bsdf, progress: Option<&AtomicUsize>) -> Result<Raster, FitError> {
-    let settings = Settings { integrator: Integrator::Path, spp: 32, max_depth: 3, seed: 0, stratify: true };
+    let settings =
+        Settings { integrator: Integrator::Path, spp: 32, max_depth: 3, seed: 0, stratify: true, clamp: None };
     let lighting = CellLighting {
         env: Some(Arc::new(EnvMap::studio(256))),
         lights: Vec::new(),

@@ -299,12 +299,15 @@ pub fn sweep_materials(base: &Value, varies: &[Vary], base_dir: Option<&std::pat
             let mut v = base.clone();
             set_field(&mut v, &cols_v.field, cv.clone())?;
             let mut label = format!("{}={}", cols_v.short_name(), value_label(cv));
+            // Errors name the whole dotted path as the user wrote it, with the value.
+            let mut which = format!("--vary {}={}", cols_v.field, value_label(cv));
             if let Some(rv) = rows_v {
                 set_field(&mut v, &rv.field, rv.values[r].clone())?;
                 label = format!("{label} {}={}", rv.short_name(), value_label(&rv.values[r]));
+                which = format!("{which} with --vary {}={}", rv.field, value_label(&rv.values[r]));
             }
-            let desc = MaterialDesc::from_value(v).map_err(|e| Error::new(format!("{label}: {e}")))?;
-            let bsdf = desc.build_with_base(base_dir).map_err(|e| Error::new(format!("{label}: {e}")))?;
+            let desc = MaterialDesc::from_value(v).map_err(|e| Error::new(format!("{which}: {e}")))?;
+            let bsdf = desc.build_with_base(base_dir).map_err(|e| Error::new(format!("{which}: {e}")))?;
             out.push(SweepCell { label, desc, bsdf });
         }
     }

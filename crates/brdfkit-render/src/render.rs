@@ -69,16 +69,31 @@ pub struct Settings {
     /// points, see `samples`; the default); otherwise every sample is independent, as with
     /// Mitsuba's `independent` sampler.
     pub stratify: bool,
+    /// The largest channel a camera sample's radiance may have: a brighter sample is scaled
+    /// down to it, its hue kept (pbrt-v4's film `maxcomponentvalue`). Biased, and for previews:
+    /// it removes fireflies, the rare paths of very high value (a rough refraction that finds a
+    /// small bright light) that need thousands of samples to average out. None (the default)
+    /// renders the unbiased estimate.
+    pub clamp: Option<f64>,
 }
 
 impl Default for Settings {
     fn default() -> Settings {
-        Settings { integrator: Integrator::Path, spp: 64, max_depth: 3, seed: 0, stratify: true }
+        Settings { integrator: Integrator::Path, spp: 64, max_depth: 3, seed: 0, stratify: true, clamp: None }
     }
 }
 
 /// Largest accepted image side, in pixels.
-pub const MAX_SIDE: usize = 16384;
+pub const MAX_SIDE: usize = 1 << 16;
+/// Largest image side the command line renders without `--force`.
+pub const LARGE_SIDE: usize = 16384;
+
+/// The peak memory of rendering and writing a `width` x `height` image, in bytes: the tiles'
+/// mean and variance (24 bytes a pixel), the assembled image and variance (24), and the encoded
+/// output (at most 16).
+pub fn memory_estimate(width: usize, height: usize) -> u64 {
+    width as u64 * height as u64 * 64
+}
 /// Largest accepted samples per pixel.
 pub const MAX_SPP: usize = 1 << 20;
 /// Largest accepted total sample count (pixels x samples per pixel).
@@ -106,6 +121,11 @@ impl Settings {
         }
         if self.max_depth == 0 || self.max_depth > MAX_DEPTH {
             return Err(Error::new(format!("--max-depth must be in [1, {MAX_DEPTH}], got {}", self.max_depth)));
+        }
+        if let Some(c) = self.clamp
+            && !(c > 0.0 && c.is_finite())
+        {
+            return Err(Error::new(format!("--clamp must be a positive radiance, got {c}")));
         }
         Ok(())
     }
@@ -212,6 +232,8 @@ struct Context<'a> {
     max_depth: usize,
     seed: u64,
     stratified: bool,
+    /// `Settings::clamp`, infinite when not set.
+    clamp: f64,
     /// The film: the ray direction through the top-left corner of the image, and the steps
     /// across one pixel to the right and down (as `Camera::ray_direction`).
     corner: [f64; 3],
@@ -249,6 +271,7 @@ impl<'a> Context<'a> {
             max_depth: if settings.integrator == Integrator::Direct { 2 } else { settings.max_depth },
             seed: settings.seed,
             stratified: settings.stratify && settings.spp > 1,
+            clamp: settings.clamp.unwrap_or(f64::INFINITY),
             corner: v(cam.forward - right + up),
             step_x: v(right * (2.0 / w)),
             step_y: v(-up * (2.0 / h)),
@@ -333,10 +356,14 @@ fn render_pixel<T: Real>(ctx: &Context, x: usize, y: usize) -> ([f32; 3], [f32; 
         let l = l.keep(valid & l.is_finite());
         let lanes = (n - base).min(T::LANES);
         for lane in 0..lanes {
+            let mut v = [l.0[0].lane(lane), l.0[1].lane(lane), l.0[2].lane(lane)];
+            let peak = v[0].max(v[1]).max(v[2]);
+            if peak > ctx.clamp {
+                v = v.map(|x| x * (ctx.clamp / peak));
+            }
             for c in 0..3 {
-                let v = l.0[c].lane(lane);
-                sum[c] += v;
-                sum2[c] += v * v;
+                sum[c] += v[c];
+                sum2[c] += v[c] * v[c];
             }
         }
         base += T::LANES;

@@ -88,7 +88,7 @@ fn compare(name: &str, spp: usize, stratify: bool) -> Agreement {
     let res = m["resolution"].as_u64().unwrap() as usize;
     let depth = scene_meta["max_depth"].as_u64().unwrap() as usize;
     let scene = Scene::single(bsdf, Some(std::sync::Arc::new(grace())), res, res);
-    let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 7, stratify };
+    let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 7, stratify, clamp: None };
     let out = render(&scene, &settings, None).unwrap();
     if let Ok(dir) = std::env::var("BRDFKIT_DUMP") {
         out.image.save(&Path::new(&dir).join(format!("{name}.exr")), 0.0, Default::default()).unwrap();

@@ -267,7 +267,8 @@ fn every_level_agrees_with_the_scalar_path_for_every_material() {
     for (name, m) in every_material() {
         let scene = Scene::single(m, env.clone(), 16, 16);
         for (stratify, spp, depth) in [(true, 16, 3), (false, 7, 6)] {
-            let settings = Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 4, stratify };
+            let settings =
+                Settings { integrator: Integrator::Path, spp, max_depth: depth, seed: 4, stratify, clamp: None };
             let want = render_scalar(&scene, &settings, None).unwrap();
             for &level in &levels {
                 let got = render_at(&scene, &settings, level, None).unwrap();
@@ -319,7 +320,7 @@ fn every_level_agrees_with_the_scalar_path_for_every_integrator_and_light() {
     for (name, scene) in &scenes {
         for integrator in [Integrator::Local, Integrator::Direct, Integrator::Path] {
             for spp in [9, 1] {
-                let settings = Settings { integrator, spp, max_depth: 4, seed: 9, stratify: true };
+                let settings = Settings { integrator, spp, max_depth: 4, seed: 9, stratify: true, clamp: None };
                 let want = render_scalar(scene, &settings, None).unwrap();
                 for &level in &levels {
                     let got = render_at(scene, &settings, level, None).unwrap();
@@ -349,7 +350,8 @@ fn every_level_gives_the_same_image_on_one_and_two_threads() {
         12,
         Some(Arc::new(EnvMap::studio(32))),
     );
-    let settings = Settings { integrator: Integrator::Path, spp: 5, max_depth: 5, seed: 2, stratify: true };
+    let settings =
+        Settings { integrator: Integrator::Path, spp: 5, max_depth: 5, seed: 2, stratify: true, clamp: None };
     for level in Level::available_levels() {
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

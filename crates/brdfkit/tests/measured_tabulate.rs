@@ -294,3 +294,40 @@ fn fill_missing_takes_the_nearest_bins_values() {
     assert_eq!(fill_missing(&mut empty), 0);
     assert_eq!(empty.missing_bins(), BINS);
 }
+
+/// Every kind `synth` writes is physical: over 256 random materials (64 of each kind) the whole
+/// validation suite passes (energy conservation with it), at one family-wise level over all of
+/// their chi-square tests.
+#[test]
+fn synthesised_materials_pass_the_validation_suite() {
+    use brdfkit::validation::{CheckOptions, check_bsdf};
+    let materials: Vec<(String, Bsdf)> = (0..256u64)
+        .map(|i| {
+            let kind = synth::KINDS[i as usize % synth::KINDS.len()];
+            let mut s = Sampler::new(1000 + i, 0);
+            let v = synth::random_material(kind, &mut s);
+            let b = MaterialDesc::from_value(v.clone()).and_then(|d| d.build()).unwrap_or_else(|e| panic!("{v}: {e}"));
+            (v.to_string(), b)
+        })
+        .collect();
+    // Fewer chi-square samples than `check --quick`: 256 materials, and energy conservation (the
+    // check a badly built kind fails) keeps its sample count.
+    let mut opts = CheckOptions { chi2_samples: 40_000, pairs: 200, ..CheckOptions::quick() };
+    opts.sidak_tests = materials.iter().map(|(_, b)| opts.chi2_tests_for(b)).sum::<usize>().max(1);
+    let failures: Vec<String> = materials
+        .par_iter()
+        .filter_map(|(json, b)| {
+            let r = check_bsdf(b, &opts);
+            (!r.passed()).then(|| {
+                let why: Vec<String> = r
+                    .results
+                    .iter()
+                    .filter(|c| c.status == brdfkit::validation::Status::Fail)
+                    .map(|c| c.detail.clone())
+                    .collect();
+                format!("{json}: {}", why.join("; "))
+            })
+        })
+        .collect();
+    assert!(failures.is_empty(), "{} of 256 synthesised materials fail:\n{}", failures.len(), failures.join("\n"));
+}

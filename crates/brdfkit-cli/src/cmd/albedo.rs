@@ -12,19 +12,27 @@ pub struct Args {
     /// Material: a .json/.toml file or inline JSON
     material: String,
     /// Number of theta_o values from 0 to 90 degrees (exclusive of 90)
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, value_parser = crate::args::whole(1, 100_000), allow_negative_numbers = true)]
     steps: usize,
     /// Monte Carlo samples per direction
-    #[arg(long, default_value_t = 100_000)]
+    #[arg(long, default_value_t = 100_000, value_parser = crate::args::whole(1, 1_000_000_000), allow_negative_numbers = true)]
     samples: usize,
     /// Azimuth of wo in degrees (for anisotropic models)
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     phi: f64,
     /// Print CSV instead of a table
-    #[arg(long)]
+    #[arg(long, conflicts_with = "json")]
     csv: bool,
+    /// One JSON object instead of a table: the transport mode, samples, and each theta_o's rho
+    /// and standard error per channel
+    #[arg(long)]
+    json: bool,
+    /// Accepted by every command; this one writes nothing on stderr but errors
+    #[arg(long, short)]
+    #[allow(dead_code)]
+    quiet: bool,
     /// Random seed
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
     /// Transport mode (importance gives the energy-conservation albedo of transmissive models)
     #[arg(long, value_enum, default_value_t = crate::cmd::eval::Mode::Radiance)]
@@ -36,12 +44,6 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
-    if a.steps == 0 || a.steps > 100_000 {
-        return Err(anyhow!("--steps must be in [1, 100000], got {}", a.steps));
-    }
-    if a.samples == 0 || a.samples > 1_000_000_000 {
-        return Err(anyhow!("--samples must be in [1, 1e9], got {}", a.samples));
-    }
     if !a.phi.is_finite() {
         return Err(anyhow!("--phi must be a finite angle in degrees"));
     }
@@ -59,6 +61,19 @@ pub fn run(a: Args) -> Result<()> {
         crate::cmd::plot::albedo_plot(&rows, &format!("rho(theta_o) of {}", a.material), p)?;
     }
     let mut out = common::stdout();
+    if a.json {
+        let rows: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(t, m, e)| serde_json::json!({"theta_o_deg": t, "rho": [m[0], m[1], m[2]], "stderr": [e[0], e[1], e[2]]}))
+            .collect();
+        let mode = match a.mode {
+            crate::cmd::eval::Mode::Radiance => "radiance",
+            crate::cmd::eval::Mode::Importance => "importance",
+        };
+        let v = serde_json::json!({"material": a.material, "mode": mode, "phi_deg": a.phi, "samples": a.samples, "seed": a.seed, "rows": rows});
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        return common::flush(out);
+    }
     if a.csv {
         writeln!(out, "theta_o_deg,r,g,b,stderr_r,stderr_g,stderr_b")?;
         for (t, m, e) in rows {

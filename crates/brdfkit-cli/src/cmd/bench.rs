@@ -2,7 +2,7 @@
 //! cores, at the active SIMD level.
 
 use crate::common;
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 use brdfkit::TransportMode;
 use brdfkit::batch::{SampleOut, pdf_batch, sample_batch};
 use brdfkit::lanes::Level;
@@ -16,15 +16,21 @@ pub struct Args {
     /// Material: a .json/.toml file or inline JSON
     material: String,
     /// Number of (wo, wi) pairs, uniform on the upper hemisphere
-    #[arg(long, default_value_t = 10_000_000)]
+    #[arg(long, visible_alias = "pairs", default_value_t = 10_000_000, value_parser = crate::args::whole(1, 500_000_000), allow_negative_numbers = true)]
     n: usize,
     /// Timed repetitions (the median is reported)
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = 7, value_parser = crate::args::whole(1, 1000), allow_negative_numbers = true)]
     reps: usize,
     /// The operation: f (evaluate), pdf (density) or sample (one sample of wi per wo, from
     /// pre-generated random numbers, storing wi, the weight and the pdf)
     #[arg(long, default_value = "f", value_parser = ["f", "pdf", "sample"])]
     op: String,
+    /// One JSON object on stdout instead of `key: value` lines
+    #[arg(long)]
+    json: bool,
+    /// Nothing on stderr but errors (bench prints no progress)
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Pairs handed to one task.
@@ -32,12 +38,6 @@ const CHUNK: usize = 1 << 16;
 
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
-    if a.n == 0 || a.n > 500_000_000 {
-        return Err(anyhow!("--n must be in [1, 500000000], got {}", a.n));
-    }
-    if a.reps == 0 || a.reps > 1000 {
-        return Err(anyhow!("--reps must be in [1, 1000], got {}", a.reps));
-    }
     let n = a.n;
     // Directions, structure of arrays, generated outside the timed region.
     let mut dirs: Vec<Vec<f32>> = (0..6).map(|_| vec![0f32; n]).collect();
@@ -109,6 +109,15 @@ pub fn run(a: Args) -> Result<()> {
             }
         });
     };
+    if !a.quiet {
+        eprintln!(
+            "note: {n} pairs, {} timed repetitions after a warm-up, {} at {} on {} threads",
+            a.reps,
+            op,
+            Level::active(),
+            rayon::current_num_threads()
+        );
+    }
     pass(&mut outs); // warm-up
     let mut rates = Vec::with_capacity(a.reps);
     for _ in 0..a.reps {
@@ -121,6 +130,21 @@ pub fn run(a: Args) -> Result<()> {
     let best = rates[rates.len() - 1];
     let checksum: f64 = outs.iter().map(|v| v.iter().map(|&x| x as f64).sum::<f64>()).sum();
     let mut out = common::stdout();
+    if a.json {
+        let v = serde_json::json!({
+            "evals_per_second": median,
+            "op": op,
+            "simd": Level::active().to_string(),
+            "best_evals_per_second": best,
+            "pairs": n,
+            "repetitions": a.reps,
+            "threads": rayon::current_num_threads(),
+            "path": brdfkit::batch::path_name(&bsdf),
+            "checksum": checksum,
+        });
+        writeln!(out, "{v}")?;
+        return common::flush(out);
+    }
     writeln!(out, "evals_per_second: {median:.4e}")?;
     writeln!(out, "op: {op}")?;
     writeln!(out, "simd: {}", Level::active())?;

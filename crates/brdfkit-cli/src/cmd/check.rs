@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(long)]
     quick: bool,
     /// Samples per chi-square test (default 1000000, or 200000 with --quick)
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::whole(1000, 1_000_000_000), allow_negative_numbers = true)]
     samples: Option<usize>,
     /// Print every check's detail, not only failures
     #[arg(long, short)]
@@ -23,8 +23,12 @@ pub struct Args {
     /// No progress bar
     #[arg(long, short)]
     quiet: bool,
+    /// One JSON object on stdout instead of the table: every material's checks with their
+    /// status and detail (the exit code is the same)
+    #[arg(long, conflicts_with = "verbose")]
+    json: bool,
     /// Random seed
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
 }
 
@@ -50,9 +54,6 @@ pub fn run(a: Args) -> Result<()> {
     }
     let mut opts = if a.quick { CheckOptions::quick() } else { CheckOptions::default() };
     if let Some(n) = a.samples {
-        if !(1000..=1_000_000_000).contains(&n) {
-            return Err(anyhow::anyhow!("--samples must be in [1000, 1e9], got {n}"));
-        }
         opts.chi2_samples = n;
     }
     opts.seed = a.seed;
@@ -68,6 +69,31 @@ pub fn run(a: Args) -> Result<()> {
     pb.finish_and_clear();
 
     let mut out = common::stdout();
+    let failed = reports.iter().filter(|(_, r)| !r.passed()).count();
+    if a.json {
+        let materials: Vec<serde_json::Value> = reports
+            .iter()
+            .map(|(name, r)| {
+                let checks: Vec<serde_json::Value> = r
+                    .results
+                    .iter()
+                    .map(|c| serde_json::json!({"name": c.name, "status": c.status.label(), "detail": c.detail}))
+                    .collect();
+                serde_json::json!({"name": name, "passed": r.passed(), "checks": checks})
+            })
+            .collect();
+        let v = serde_json::json!({
+            "materials": materials,
+            "passed": reports.len() - failed,
+            "total": reports.len(),
+            "chi2_tests": opts.sidak_tests,
+            "significance": opts.significance,
+            "chi2_samples": opts.chi2_samples,
+        });
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        common::flush(out)?;
+        return if failed > 0 { Err(Exit(EXIT_CHECK_FAILED).into()) } else { Ok(()) };
+    }
     let checks: Vec<&str> =
         reports.first().map(|(_, r)| r.results.iter().map(|c| c.name).collect()).unwrap_or_default();
     let width = reports.iter().map(|(n, _)| n.len()).max().unwrap_or(8).max(8);
@@ -83,11 +109,7 @@ pub fn run(a: Args) -> Result<()> {
         }
         writeln!(out)?;
     }
-    let mut failed = 0;
     for (name, r) in &reports {
-        if !r.passed() {
-            failed += 1;
-        }
         for res in &r.results {
             if a.verbose || res.status == Status::Fail {
                 writeln!(out, "  {name}: {} {}: {}", res.name, res.status.label(), res.detail)?;

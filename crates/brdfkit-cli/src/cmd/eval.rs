@@ -20,6 +20,10 @@ pub struct Args {
     /// Transport mode (only transmission differs)
     #[arg(long, value_enum, default_value_t = Mode::Radiance)]
     mode: Mode,
+    /// Accepted by every command; this one writes nothing on stderr but errors
+    #[arg(long, short)]
+    #[allow(dead_code)]
+    quiet: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -17,8 +17,8 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     data: Option<PathBuf>,
     /// Port (0 = any free port)
-    #[arg(long, default_value_t = 8787)]
-    port: u16,
+    #[arg(long, default_value_t = 8787, value_parser = crate::args::whole(0, 65535), allow_negative_numbers = true)]
+    port: usize,
     /// Address to listen on; anything but a loopback address exposes the explorer to the network
     #[arg(long, default_value = "127.0.0.1")]
     host: String,
@@ -26,8 +26,11 @@ pub struct Args {
     #[arg(long, value_name = "FILE.exr")]
     env: Option<PathBuf>,
     /// Threads for path tracing (0 = one less than the cores)
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole(0, 4096), allow_negative_numbers = true)]
     render_threads: usize,
+    /// No warnings on stderr (the `listening:` line is still printed on stdout)
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -35,10 +38,11 @@ pub fn run(a: Args) -> Result<()> {
         .host
         .parse()
         .map_err(|_| anyhow!("--host must be an IP address such as 127.0.0.1 or ::1, got '{}'", a.host))?;
+    let quiet = a.quiet;
     let config =
         brdfkit_explore::Config { materials: a.materials, data: a.data, env: a.env, render_threads: a.render_threads };
-    brdfkit_explore::run(&config, SocketAddr::new(ip, a.port), |addr| {
-        if !brdfkit_explore::is_loopback(&addr.ip()) {
+    brdfkit_explore::run(&config, SocketAddr::new(ip, a.port as u16), |addr| {
+        if !quiet && !brdfkit_explore::is_loopback(&addr.ip()) {
             eprintln!(
                 "warning: listening on {}, which is not a loopback address: anyone who can reach it can use the explorer and read the files under --data",
                 addr.ip()

@@ -18,6 +18,10 @@ pub struct Args {
     /// Output file (stdout when absent)
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Accepted by every command; this one writes nothing on stderr but errors
+    #[arg(long, short)]
+    #[allow(dead_code)]
+    quiet: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {

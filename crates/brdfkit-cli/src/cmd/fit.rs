@@ -28,14 +28,14 @@ pub struct Args {
     #[arg(long, default_value = "ngan")]
     metric: String,
     /// Random starts, besides the deterministic spread
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, value_parser = crate::args::whole(0, 1000), allow_negative_numbers = true)]
     starts: usize,
     /// Seed of the random starts
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
     /// Samples the refinement uses (a systematic subsample; 0 = every valid sample); the error
     /// is always measured on every valid sample
-    #[arg(long, default_value_t = 32768)]
+    #[arg(long, default_value_t = 32768, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     max_samples: usize,
     /// Write the fitted material here instead of stdout
     #[arg(long, conflicts_with = "all_models")]

@@ -7,6 +7,7 @@ use brdfkit::Rgb;
 use brdfkit::catalog::GALLERY;
 use brdfkit::material::MaterialDesc;
 use brdfkit_render::compose::{CellLighting, GridLayout, cells_tile_count, labelled_grid, render_cells};
+use brdfkit_render::image::OutputKind;
 use brdfkit_render::{Integrator, Settings, ToneMap};
 use std::path::PathBuf;
 
@@ -16,47 +17,81 @@ pub struct Args {
     #[arg(long, default_value = "gallery.png")]
     out: PathBuf,
     /// Spheres per row
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = 6, value_parser = crate::args::whole(1, GALLERY.len()), allow_negative_numbers = true)]
     cols: usize,
-    /// Size of each sphere's cell in pixels
-    #[arg(long, default_value_t = 160)]
+    /// Size of each sphere's cell in pixels, [16, 2048]
+    #[arg(long, default_value_t = 160, value_parser = crate::args::whole(16, 2048), allow_negative_numbers = true)]
     cell: usize,
     /// Samples per pixel
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, value_parser = crate::args::whole(1, brdfkit_render::render::MAX_SPP), allow_negative_numbers = true)]
     spp: usize,
     /// Longest path in segments (enough for light to pass through glass)
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = 6, value_parser = crate::args::whole(1, brdfkit_render::render::MAX_DEPTH), allow_negative_numbers = true)]
     max_depth: usize,
     /// Environment: studio, none or a lat-long .exr file
     #[arg(long, default_value = "studio")]
     env: String,
     /// Random seed
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
-    /// Exposure in stops
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    exposure: f64,
-    /// Tone mapping: clamp, reinhard or aces
-    #[arg(long, default_value = "aces")]
-    tonemap: String,
-    /// No progress bar
+    /// Exposure in stops for PNG output (0 by default: the studio is made to be seen at 0)
+    #[arg(long, value_parser = crate::args::real(-64.0, 64.0), allow_negative_numbers = true)]
+    exposure: Option<f64>,
+    /// Tone mapping for PNG output: clamp, reinhard or aces (default)
+    #[arg(long)]
+    tonemap: Option<String>,
+    /// No progress bar, no notes on stderr
     #[arg(long, short)]
     quiet: bool,
+    /// Scale down any camera sample whose radiance has a channel above this value (a biased
+    /// preview without fireflies, as pbrt-v4's maxcomponentvalue); unbiased by default
+    #[arg(long, value_parser = crate::args::real(1e-6, 1e30), allow_negative_numbers = true)]
+    clamp: Option<f64>,
+    /// A measured material to show too (MERL .binary, Cornell .brdf or angle .csv), repeatable.
+    /// By default the gallery fills its last row with the Cornell measurements of
+    /// ../shared/data/brdfs/cornell (or $BRDFKIT_DATA/brdfs/cornell) when they are there
+    #[arg(long, value_name = "FILE")]
+    measured: Vec<String>,
+}
+
+/// The Cornell measurements the gallery shows by default, in this order.
+const CORNELL: &[&str] = &["garnet_red.brdf", "acryl_blue.brdf", "krylon_blue.brdf"];
+
+/// The measured files to show: those given, else as many Cornell files as fill the last row
+/// (at least one), from the data folder when it exists.
+fn measured_files(given: &[String], analytic: usize, cols: usize, quiet: bool) -> Vec<String> {
+    if !given.is_empty() {
+        return given.to_vec();
+    }
+    let root = std::env::var_os("BRDFKIT_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::PathBuf::from("../shared/data"));
+    let dir = root.join("brdfs").join("cornell");
+    let found: Vec<String> =
+        CORNELL.iter().map(|f| dir.join(f)).filter(|p| p.is_file()).map(|p| p.display().to_string()).collect();
+    if found.is_empty() {
+        if !quiet {
+            eprintln!(
+                "note: no measured data in {}: the gallery shows the analytic models only (--measured FILE adds one)",
+                dir.display()
+            );
+        }
+        return Vec::new();
+    }
+    let fill = match (cols - analytic % cols) % cols {
+        0 => 1,
+        n => n,
+    };
+    found.into_iter().take(fill).collect()
 }
 
 pub fn run(a: Args) -> Result<()> {
     check_output(&a.out, &["png", "exr"])?;
-    if a.cols == 0 || a.cols > GALLERY.len() {
-        return Err(anyhow!("--cols must be in [1, {}], got {}", GALLERY.len(), a.cols));
-    }
-    if a.cell < 16 || a.cell > 2048 {
-        return Err(anyhow!("--cell must be in [16, 2048] pixels, got {}", a.cell));
-    }
-    let tonemap = ToneMap::from_name(&a.tonemap)
-        .ok_or_else(|| anyhow!("--tonemap must be one of {}, got '{}'", ToneMap::NAMES.join(", "), a.tonemap))?;
-    if !a.exposure.is_finite() {
-        return Err(anyhow!("--exposure must be a finite number of stops"));
-    }
+    // A given --exposure or --tonemap is refused for EXR; the default tone map is ACES.
+    let ex =
+        super::render::OutputArgs { exposure: a.exposure, tonemap: a.tonemap.clone(), quiet: a.quiet }.parse(&a.out)?;
+    let tonemap = if a.tonemap.is_some() { ex.tonemap } else { ToneMap::Aces };
+    let exposure = ex.stops.unwrap_or(0.0);
     let mut bsdfs = Vec::new();
     let mut labels = Vec::new();
     for (name, json) in GALLERY {
@@ -66,12 +101,20 @@ pub fn run(a: Args) -> Result<()> {
         bsdfs.push(b);
         labels.push(name.to_string());
     }
+    for f in measured_files(&a.measured, bsdfs.len(), a.cols, a.quiet) {
+        let desc = serde_json::json!({"type": "measured", "file": f}).to_string();
+        let (_, b) = crate::common::material(&desc).map_err(|e| anyhow!("--measured {f}: {e}"))?;
+        let stem = std::path::Path::new(&f).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or(f.clone());
+        bsdfs.push(b);
+        labels.push(format!("{} (measured)", stem.replace('_', " ")));
+    }
     let rows = bsdfs.len().div_ceil(a.cols);
     let settings = Settings {
         integrator: Integrator::Path,
         spp: a.spp,
         max_depth: a.max_depth,
         seed: a.seed,
+        clamp: a.clamp,
         ..Settings::default()
     };
     settings.validate(a.cell, a.cell).map_err(|e| anyhow!("{e}"))?;
@@ -80,11 +123,11 @@ pub fn run(a: Args) -> Result<()> {
         render_cells(&bsdfs, a.cols, a.cell, &cells, &settings, Some(done)).map_err(|e| anyhow!("{e}"))
     })?;
     match brdfkit_render::image::output_kind(&a.out).map_err(|e| anyhow!("{e}"))? {
-        brdfkit_render::image::OutputKind::Exr => image.save(&a.out, a.exposure, tonemap).map_err(|e| anyhow!("{e}")),
-        brdfkit_render::image::OutputKind::Png => {
+        OutputKind::Exr => image.save(&a.out, exposure, tonemap).map_err(|e| anyhow!("{e}")),
+        OutputKind::Png => {
             let layout =
                 GridLayout { cols: a.cols, rows, cell: a.cell, labels: &labels, title: Some("brdfkit gallery") };
-            labelled_grid(&image, &layout, a.exposure, tonemap).save_png(&a.out).map_err(|e| anyhow!("{e}"))
+            labelled_grid(&image, &layout, exposure, tonemap).save_png(&a.out).map_err(|e| anyhow!("{e}"))
         }
     }
 }

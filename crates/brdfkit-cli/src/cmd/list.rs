@@ -18,10 +18,69 @@ pub struct Args {
     /// each, the name then its description
     #[arg(long, conflicts_with_all = ["examples", "templates"])]
     materials: bool,
+    /// One JSON object instead of text: the models with their parameters and ranges, the
+    /// presets, the templates and the named materials (with --templates or --materials, that list
+    /// only)
+    #[arg(long, conflicts_with = "examples")]
+    json: bool,
+    /// Accepted by every command; this one writes nothing on stderr but errors
+    #[arg(long, short)]
+    #[allow(dead_code)]
+    quiet: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let mut out = common::stdout();
+    if a.json {
+        let materials: Vec<serde_json::Value> = brdfkit::catalog::GALLERY
+            .iter()
+            .map(|(name, json)| {
+                serde_json::json!({"name": name, "material": serde_json::from_str::<serde_json::Value>(json).unwrap_or_default()})
+            })
+            .collect();
+        let templates: Vec<serde_json::Value> = brdfkit_fit::template::BUILTIN
+            .iter()
+            .map(|(name, what, json)| {
+                serde_json::json!({"name": name, "description": what, "template": serde_json::from_str::<serde_json::Value>(json).unwrap_or_default()})
+            })
+            .collect();
+        let v = if a.materials {
+            serde_json::json!({ "materials": materials })
+        } else if a.templates {
+            serde_json::json!({ "templates": templates })
+        } else {
+            let models: Vec<serde_json::Value> = MODELS
+                .iter()
+                .map(|m| {
+                    let params: Vec<serde_json::Value> =
+                        m.params.iter().map(param_json).collect();
+                    serde_json::json!({"name": m.name, "summary": m.summary, "parameters": params, "example": serde_json::from_str::<serde_json::Value>(m.example).unwrap_or_default()})
+                })
+                .collect();
+            let dielectrics: Vec<serde_json::Value> = IOR_PRESETS
+                .iter()
+                .map(|p| serde_json::json!({"name": p.name, "eta": p.eta, "description": p.description}))
+                .collect();
+            let conductors: Vec<serde_json::Value> = METALS
+                .iter()
+                .map(|m| serde_json::json!({"symbol": m.symbol, "name": m.name, "eta": m.eta, "k": m.k}))
+                .collect();
+            let single: Vec<serde_json::Value> = SEED_CONDUCTORS
+                .iter()
+                .map(|p| serde_json::json!({"name": p.name, "description": p.description}))
+                .collect();
+            serde_json::json!({
+                "models": models,
+                "dielectric_presets": dielectrics,
+                "conductor_presets": conductors,
+                "single_wavelength_conductors": single,
+                "templates": templates,
+                "materials": materials,
+            })
+        };
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        return common::flush(out);
+    }
     if a.materials {
         for (name, json) in brdfkit::catalog::GALLERY {
             writeln!(out, "{name} {json}")?;
@@ -66,4 +125,28 @@ pub fn run(a: Args) -> Result<()> {
         writeln!(out, "  {:<17} {}", p.name, p.description)?;
     }
     common::flush(out)
+}
+
+/// A parameter as data: its name, kind, range, default, meaning, and the text `list` prints.
+fn param_json(p: &brdfkit::catalog::Param) -> serde_json::Value {
+    use brdfkit::catalog::Kind;
+    use serde_json::json;
+    let mut v = match p.kind {
+        Kind::Number { what, min, max, default } => {
+            json!({"kind": "number", "what": what, "min": min, "max": max, "default": default})
+        }
+        Kind::Color { what, min, max, default } => {
+            json!({"kind": "rgb", "what": what, "min": min, "max": max, "default": default})
+        }
+        Kind::Bool { default } => json!({"kind": "bool", "default": default}),
+        Kind::Eta => json!({"kind": "eta", "min": 0.001, "max": 100.0}),
+        Kind::Choice { options, default } => json!({"kind": "choice", "options": options, "default": default}),
+        Kind::Object { types } => json!({"kind": "object", "types": types}),
+        Kind::List => json!({"kind": "list"}),
+        Kind::File => json!({"kind": "file"}),
+    };
+    v["name"] = json!(p.name);
+    v["doc"] = json!(p.doc);
+    v["description"] = json!(p.describe());
+    v
 }

@@ -7,7 +7,7 @@ use anyhow::{Result, anyhow};
 use brdfkit::Rgb;
 use brdfkit_render::compose::{CellLighting, parse_light, parse_numbers};
 use brdfkit_render::image::{OutputKind, output_kind};
-use brdfkit_render::render::tile_count;
+use brdfkit_render::render::{LARGE_SIDE, MAX_DEPTH, MAX_SIDE, MAX_SPP, memory_estimate, tile_count};
 use brdfkit_render::{EnvMap, Integrator, Light, Rendered, Scene, Settings, ToneMap};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -35,17 +35,21 @@ pub struct LightArgs {
     #[arg(long, default_value = "path")]
     pub integrator: String,
     /// Samples per pixel
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, value_parser = crate::args::whole(1, MAX_SPP), allow_negative_numbers = true)]
     pub spp: usize,
     /// Longest path in segments (1 = background only, 2 = direct light, 3 = one bounce, ...)
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = crate::args::whole(1, MAX_DEPTH), allow_negative_numbers = true)]
     pub max_depth: usize,
     /// Random seed: the same seed gives the same image on any number of threads
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     pub seed: u64,
     /// Hide the environment behind the spheres (black background)
     #[arg(long)]
     pub no_background: bool,
+    /// Scale down any camera sample whose radiance has a channel above this value (a biased
+    /// preview without fireflies, as pbrt-v4's maxcomponentvalue); unbiased by default
+    #[arg(long, value_parser = crate::args::real(1e-6, 1e30), allow_negative_numbers = true)]
+    pub clamp: Option<f64>,
 }
 
 /// Output options shared by the image commands.
@@ -98,12 +102,16 @@ pub struct Args {
     material: String,
     #[command(flatten)]
     light: LightArgs,
-    /// Image width in pixels
-    #[arg(long, default_value_t = 512)]
+    /// Image width in pixels (over 16384, or an image over a quarter of the memory, needs --force)
+    #[arg(long, default_value_t = 512, value_parser = crate::args::whole(1, MAX_SIDE), allow_negative_numbers = true)]
     width: usize,
     /// Image height in pixels
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = 512, value_parser = crate::args::whole(1, MAX_SIDE), allow_negative_numbers = true)]
     height: usize,
+    /// Render an image with a side over 16384 pixels or whose buffers exceed a quarter of this
+    /// machine's memory
+    #[arg(long)]
+    force: bool,
     /// Output file: .exr (linear radiance) or .png (sRGB)
     #[arg(long)]
     out: PathBuf,
@@ -150,8 +158,14 @@ impl LightArgs {
             // A key light above, left and in front of the sphere.
             lights.push(Light::Point { position: brdfkit::Vec3::new(-4.0, 4.0, 6.0), intensity: Rgb::splat(100.0) });
         }
-        let settings =
-            Settings { integrator, spp: self.spp, max_depth: self.max_depth, seed: self.seed, ..Settings::default() };
+        let settings = Settings {
+            integrator,
+            spp: self.spp,
+            max_depth: self.max_depth,
+            seed: self.seed,
+            clamp: self.clamp,
+            ..Settings::default()
+        };
         Ok(Lighting { env, lights, ambient, settings, show_background: !self.no_background })
     }
 }
@@ -267,6 +281,37 @@ pub fn render_with_progress(scene: &Scene, settings: &Settings, quiet: bool, wha
     })
 }
 
+/// The total memory of this machine in bytes, where the system says (Linux: /proc/meminfo).
+fn total_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuse, unless forced, an image with a side over `LARGE_SIDE` or whose buffers would take
+/// more than a quarter of the machine's memory: a typo (`--width 100000`) should not swap the
+/// machine for minutes before failing.
+fn check_large(width: usize, height: usize) -> Result<()> {
+    if width > LARGE_SIDE || height > LARGE_SIDE {
+        return Err(anyhow!(
+            "{width}x{height} pixels: a side over {LARGE_SIDE} needs --force (the image takes {:.1} GB)",
+            memory_estimate(width, height) as f64 / 1e9
+        ));
+    }
+    let need = memory_estimate(width, height);
+    if let Some(total) = total_memory()
+        && need > total / 4
+    {
+        return Err(anyhow!(
+            "{width}x{height} pixels need about {:.1} GB, more than a quarter of this machine's {:.1} GB: add --force to render it",
+            need as f64 / 1e9,
+            total as f64 / 1e9
+        ));
+    }
+    Ok(())
+}
+
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
     check_output(&a.out, &["exr", "png"])?;
@@ -274,6 +319,9 @@ pub fn run(a: Args) -> Result<()> {
     let ex = a.output.parse(&a.out)?;
     let lit = a.light.resolve()?;
     lit.settings.validate(a.width, a.height).map_err(|e| anyhow!("{e}"))?;
+    if !a.force {
+        check_large(a.width, a.height)?;
+    }
     let exposure = lit.exposure(ex.stops, &a.out, a.output.quiet);
     let mut scene = Scene::single(bsdf, lit.env, a.width, a.height);
     scene.lights = lit.lights;

@@ -1,7 +1,7 @@
 //! `brdfkit sample MATERIAL --wo X,Y,Z --n N [--seed S]`: importance samples of wi given wo.
 
 use crate::common::{self, num};
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 use brdfkit::TransportMode;
 use brdfkit::sampling::Sampler;
 use std::io::Write;
@@ -13,15 +13,19 @@ pub struct Args {
     /// Outgoing direction x,y,z (normalised by the tool)
     #[arg(long, allow_hyphen_values = true)]
     wo: String,
-    /// Number of samples
-    #[arg(long, default_value_t = 16)]
+    /// Number of samples, [0, 1e9]
+    #[arg(long, default_value_t = 16, value_parser = crate::args::whole_u64(0, MAX_SAMPLES), allow_negative_numbers = true)]
     n: u64,
     /// Random seed
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
     /// Transport mode
     #[arg(long, value_enum, default_value_t = crate::cmd::eval::Mode::Radiance)]
     mode: crate::cmd::eval::Mode,
+    /// Accepted by every command; this one writes nothing on stderr but errors
+    #[arg(long, short)]
+    #[allow(dead_code)]
+    quiet: bool,
 }
 
 /// The most samples one call prints.
@@ -30,9 +34,6 @@ const MAX_SAMPLES: u64 = 1_000_000_000;
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
     let wo = common::parse_vec3(&a.wo, "--wo")?;
-    if a.n > MAX_SAMPLES {
-        return Err(anyhow!("--n {} is more than the {MAX_SAMPLES} samples one call prints", a.n));
-    }
     let mode: TransportMode = a.mode.into();
     let mut s = Sampler::new(a.seed, 0);
     let mut out = common::stdout();

@@ -42,7 +42,10 @@ pub fn run(a: Args) -> Result<()> {
     check_output(&a.out, &["png", "exr"])?;
     let ex = a.output.parse(&a.out)?;
     if a.title.is_some() && output_kind(&a.out).ok() == Some(OutputKind::Exr) {
-        return Err(anyhow!("--title applies to PNG output only; '{}' is EXR, written without labels", a.out.display()));
+        return Err(anyhow!(
+            "--title applies to PNG output only; '{}' is EXR, written without labels",
+            a.out.display()
+        ));
     }
     let varies: Vec<Vary> =
         a.vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(|e| anyhow!("{e}"))?;

@@ -17,47 +17,57 @@ pub struct Args {
     /// record format (see docs/measured.md)
     #[arg(long, conflicts_with = "material")]
     samples: Option<String>,
-    /// Output MERL table (.binary)
+    /// Output MERL table (.binary; other extensions are refused)
     #[arg(long)]
     out: String,
     /// Memory for sorted runs of samples, in MiB (16 bytes a sample); larger inputs spill
     /// sorted runs to temporary files next to the output
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = 256, value_parser = crate::args::whole(16, 65536), allow_negative_numbers = true)]
     memory_mib: usize,
     /// Keep the bins that receive no sample missing, instead of filling those above the horizon
     /// from the nearest bins with data (see docs/measured.md)
     #[arg(long, conflicts_with = "material")]
     no_fill: bool,
-    /// No progress bar
+    /// No progress bar and no report
     #[arg(long, short)]
     quiet: bool,
+    /// The report as one JSON object on stdout (by default it is `key: value` lines on stderr)
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let out = Path::new(&a.out);
+    let ext = out.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+    if ext != "binary" {
+        return Err(anyhow!("--out '{}' must end in .binary: tabulate writes MERL tables only", a.out));
+    }
+    if out.is_dir() {
+        return Err(anyhow!("cannot write '{}': it is a directory", a.out));
+    }
     let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if !dir.is_dir() {
         return Err(anyhow!("cannot write '{}': the folder '{}' does not exist", a.out, dir.display()));
     }
-    let mut w = common::stdout();
-    match (&a.material, &a.samples) {
+    // The report: `key: value` lines on stderr (unless --quiet), or one JSON object on stdout.
+    let report: serde_json::Value = match (&a.material, &a.samples) {
         (Some(m), None) => {
             let (_, bsdf) = common::material(m)?;
             let pb = common::progress(1, a.quiet, "tabulate");
             let (table, report) = tabulate_fn(&|wo, wi| bsdf.f(wo, wi, TransportMode::Radiance));
             table.write(out).map_err(|e| anyhow!("{e}"))?;
             pb.finish_and_clear();
-            writeln!(w, "wrote {} ({} bins)", a.out, brdfkit::measured::merl::BINS)?;
-            writeln!(w, "missing bins (centre below the horizon): {}", report.below_horizon_bins)?;
+            serde_json::json!({
+                "wrote": a.out,
+                "bins": brdfkit::measured::merl::BINS,
+                "missing_bins_below_horizon": report.below_horizon_bins,
+            })
         }
         (None, Some(s)) => {
             let path = Path::new(s);
             let len = std::fs::metadata(path)
                 .map_err(|e| anyhow!("cannot read '{s}': {}", brdfkit::material::io_reason(&e)))?
                 .len();
-            if !(16..=1 << 16).contains(&a.memory_mib) {
-                return Err(anyhow!("--memory-mib must be in [16, 65536], got {}", a.memory_mib));
-            }
             let opts = TabulateOptions {
                 run_records: (a.memory_mib << 20) / 16,
                 spill_dir: dir.to_path_buf(),
@@ -69,25 +79,50 @@ pub fn run(a: Args) -> Result<()> {
             pb.set_message("writing");
             table.write(out).map_err(|e| anyhow!("{e}"))?;
             pb.finish_and_clear();
-            writeln!(w, "wrote {}", a.out)?;
-            writeln!(w, "records: {}", report.records)?;
-            writeln!(w, "binned: {}", report.used)?;
-            writeln!(w, "skipped (a direction at or below the surface): {}", report.below_horizon)?;
-            writeln!(
-                w,
-                "empty bins: {} ({} with both centre directions above the surface)",
-                report.empty_bins, report.empty_bins_above_horizon
-            )?;
-            writeln!(
-                w,
-                "filled from the nearest bins with data: {} (marked missing: {})",
-                report.filled_bins,
-                report.empty_bins - report.filled_bins
-            )?;
-            writeln!(w, "most samples in one bin: {}", report.max_per_bin)?;
-            writeln!(w, "sorted runs spilled to disk: {}", report.spilled_runs)?;
+            serde_json::json!({
+                "wrote": a.out,
+                "records": report.records,
+                "binned": report.used,
+                "skipped_below_horizon": report.below_horizon,
+                "empty_bins": report.empty_bins,
+                "empty_bins_above_horizon": report.empty_bins_above_horizon,
+                "filled_bins": report.filled_bins,
+                "missing_bins": report.empty_bins - report.filled_bins,
+                "max_samples_per_bin": report.max_per_bin,
+                "spilled_runs": report.spilled_runs,
+            })
         }
         _ => return Err(anyhow!("give a MATERIAL to tabulate or --samples FILE (one of them)")),
+    };
+    if a.json {
+        let mut w = common::stdout();
+        writeln!(w, "{}", serde_json::to_string_pretty(&report)?)?;
+        return common::flush(w);
     }
-    common::flush(w)
+    if !a.quiet {
+        let r = &report;
+        let mut e = std::io::stderr().lock();
+        writeln!(e, "wrote {}", a.out)?;
+        if a.material.is_some() {
+            writeln!(e, "bins: {}", r["bins"])?;
+            writeln!(e, "missing bins (centre below the horizon): {}", r["missing_bins_below_horizon"])?;
+        } else {
+            writeln!(e, "records: {}", r["records"])?;
+            writeln!(e, "binned: {}", r["binned"])?;
+            writeln!(e, "skipped (a direction at or below the surface): {}", r["skipped_below_horizon"])?;
+            writeln!(
+                e,
+                "empty bins: {} ({} with both centre directions above the surface)",
+                r["empty_bins"], r["empty_bins_above_horizon"]
+            )?;
+            writeln!(
+                e,
+                "filled from the nearest bins with data: {} (marked missing: {})",
+                r["filled_bins"], r["missing_bins"]
+            )?;
+            writeln!(e, "most samples in one bin: {}", r["max_samples_per_bin"])?;
+            writeln!(e, "sorted runs spilled to disk: {}", r["spilled_runs"])?;
+        }
+    }
+    Ok(())
 }

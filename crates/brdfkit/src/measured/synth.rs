@@ -2,8 +2,9 @@
 //! manifest of the generating parameters (a stand-in for the MERL database in tests and for
 //! data-driven models).
 //!
-//! Kinds (isotropic): `diffuse` (Lambert or Oren-Nayar), `plastic` (a diffuse base under a GGX
-//! or Beckmann dielectric coat), `metal` (a rough conductor preset), `glossy` (a smooth coloured
+//! Kinds (isotropic): `diffuse` (Lambert or Oren-Nayar), `plastic` (Ashikhmin-Shirley's coupled
+//! diffuse base under a GGX or Beckmann dielectric coat, whose diffuse part loses what the coat
+//! reflects, so that no albedo exceeds 1), `metal` (a rough conductor preset), `glossy` (a smooth coloured
 //! conductor or coat with a small roughness).
 
 use super::MeasuredError;
@@ -44,12 +45,11 @@ pub fn random_material(kind: &str, s: &mut Sampler) -> Value {
             }
         }
         "plastic" => {
-            let eta = round(1.3 + 0.4 * s.next_1d());
-            json!({"type": "mix", "components": [
-                {"weight": 1, "bsdf": {"type": "lambertian", "reflectance": colour(s, 0.02, 0.8)}},
-                {"weight": 1, "bsdf": {"type": "microfacet", "distribution": dist(s, 0.02, 0.5),
-                    "fresnel": {"type": "dielectric", "eta": eta}}}
-            ]})
+            // The coat's normal-incidence reflectance from its index: ((eta - 1) / (eta + 1))^2.
+            let eta = 1.3 + 0.4 * s.next_1d();
+            let r0 = round(((eta - 1.0) / (eta + 1.0)).powi(2));
+            let diffuse = colour(s, 0.02, 0.8);
+            json!({"type": "fresnel-blend", "diffuse": diffuse, "specular": r0, "distribution": dist(s, 0.02, 0.5)})
         }
         "metal" => {
             let m = METALS[(s.next_u64() % METALS.len() as u64) as usize];

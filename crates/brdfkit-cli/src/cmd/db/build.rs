@@ -20,20 +20,17 @@ pub struct Args {
     #[arg(long, default_value = "nielsen")]
     mapping: String,
     /// Components kept (at most the number of tables less one)
-    #[arg(long, default_value_t = 45)]
+    #[arg(long, default_value_t = 45, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: usize,
     /// Also learn a nonlinear embedding of D dimensions (charting) with its decoder
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     embed: Option<usize>,
     /// Leave these materials out (comma-separated names), e.g. to hold one out for testing
     #[arg(long, value_delimiter = ',')]
     exclude: Vec<String>,
-    /// No progress bar
-    #[arg(long, short)]
-    quiet: bool,
 }
 
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, quiet: bool) -> Result<()> {
     let mapping = Mapping::from_name(&a.mapping)
         .ok_or_else(|| anyhow!("--mapping '{}': must be one of {}", a.mapping, Mapping::NAMES.join(", ")))?;
     if a.components == 0 {
@@ -53,7 +50,7 @@ pub fn run(a: Args) -> Result<()> {
         ));
     }
     let t0 = std::time::Instant::now();
-    let (model, report) = with_progress(a.quiet, |p| Model::build(&src, &opts, p)).map_err(|e| anyhow!("{e}"))?;
+    let (model, report) = with_progress(quiet, |p| Model::build(&src, &opts, p)).map_err(|e| anyhow!("{e}"))?;
     model.save(&a.out).map_err(|e| anyhow!("{e}"))?;
     let mut w = common::stdout();
     writeln!(w, "wrote {}", a.out.display())?;

@@ -12,21 +12,19 @@ pub struct Args {
     #[arg(long)]
     model: String,
     /// Dimensions compared
-    #[arg(long, value_delimiter = ',', default_value = "5,10,15")]
+    #[arg(long, value_delimiter = ',', default_value = "5,10,15", value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     dims: Vec<usize>,
     /// Random points drawn from each space for the validity check (0: skip it)
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     random: usize,
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
     /// JSON instead of tables
     #[arg(long)]
     json: bool,
-    #[arg(long, short)]
-    quiet: bool,
 }
 
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, quiet: bool) -> Result<()> {
     let model = super::load_model(&a.model)?;
     let max = model.k.min(model.n().saturating_sub(3));
     for &d in &a.dims {
@@ -42,9 +40,9 @@ pub fn run(a: Args) -> Result<()> {
         return Err(anyhow!("--random must be at most 100000"));
     }
     let coords = model.coordinate_matrix(model.rank());
-    let loo = with_progress(a.quiet, |p| leave_one_out(&coords, model.k, &a.dims, model.columns(), p));
+    let loo = with_progress(quiet, |p| leave_one_out(&coords, model.k, &a.dims, model.columns(), p));
     let validity = if a.random > 0 {
-        with_progress(a.quiet, |p| random_validity(&model, &a.dims, a.random, a.seed, p)).map_err(|e| anyhow!("{e}"))?
+        with_progress(quiet, |p| random_validity(&model, &a.dims, a.random, a.seed, p)).map_err(|e| anyhow!("{e}"))?
     } else {
         Vec::new()
     };

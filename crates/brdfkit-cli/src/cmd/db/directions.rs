@@ -11,18 +11,18 @@ pub struct Args {
     #[arg(long)]
     model: String,
     /// Directions to propose
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::whole(1, 100_000), allow_negative_numbers = true)]
     n: usize,
     /// Components the measurements must determine (default: all the model keeps)
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: Option<usize>,
     /// Regularisation, as in `db reconstruct --samples`
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     lambda: f64,
     /// Candidate bins searched (pseudo-random, seeded)
-    #[arg(long, default_value_t = 4000)]
+    #[arg(long, default_value_t = 4000, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     candidates: usize,
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
     /// CSV of wi_x,wi_y,wi_z,wo_x,wo_y,wo_z (bin centres)
     #[arg(long)]

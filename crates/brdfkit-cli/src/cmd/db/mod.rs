@@ -24,6 +24,9 @@ use std::path::Path;
 pub struct Args {
     #[command(subcommand)]
     cmd: Cmd,
+    /// No progress bar or notes on stderr (accepted by every db subcommand)
+    #[arg(long, short, global = true)]
+    quiet: bool,
 }
 
 #[derive(clap::Subcommand)]
@@ -54,17 +57,17 @@ enum Cmd {
 
 pub fn run(a: Args) -> Result<()> {
     match a.cmd {
-        Cmd::Build(a) => build::run(a),
-        Cmd::Info(a) => info::run(a),
-        Cmd::Project(a) => project::run(a),
-        Cmd::Reconstruct(a) => reconstruct::run(a),
-        Cmd::Directions(a) => directions::run(a),
-        Cmd::Error(a) => error::run(a),
-        Cmd::Traits(a) => traits::run(a),
-        Cmd::Classify(a) => classify::run(a),
-        Cmd::Navigate(a) => navigate::run(a),
-        Cmd::Map(a) => map::run(a),
-        Cmd::Compare(a) => compare::run(a),
+        Cmd::Build(b) => build::run(b, a.quiet),
+        Cmd::Info(c) => info::run(c),
+        Cmd::Project(c) => project::run(c),
+        Cmd::Reconstruct(c) => reconstruct::run(c),
+        Cmd::Directions(c) => directions::run(c),
+        Cmd::Error(c) => error::run(c),
+        Cmd::Traits(t) => traits::run(t, a.quiet),
+        Cmd::Classify(c) => classify::run(c),
+        Cmd::Navigate(c) => navigate::run(c),
+        Cmd::Map(c) => map::run(c),
+        Cmd::Compare(c) => compare::run(c, a.quiet),
     }
 }
 

@@ -22,13 +22,13 @@ pub struct Args {
     #[arg(long, conflicts_with = "table")]
     samples: Option<String>,
     /// Components used (default: all the model keeps)
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: Option<usize>,
     /// With --coords: the coordinates are in the nonlinear embedding
     #[arg(long)]
     embedded: bool,
     /// Regularisation of --samples: the variance of a measurement's misfit in mapped units
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     lambda: f64,
     /// The reconstructed table (.binary)
     #[arg(long)]

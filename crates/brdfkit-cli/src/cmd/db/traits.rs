@@ -17,19 +17,17 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// The SVMs' features: the first K coordinates
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: usize,
     /// The SVMs' C (soft margin)
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     c: f64,
     /// Accept trait names other than the 16 of Matusik et al. 2003
     #[arg(long)]
     custom_traits: bool,
-    #[arg(long, short)]
-    quiet: bool,
 }
 
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, quiet: bool) -> Result<()> {
     let model = super::load_model(&a.model)?;
     super::check_out_dir(&a.out)?;
     if a.components == 0 || a.components > model.rank() {
@@ -38,8 +36,8 @@ pub fn run(a: Args) -> Result<()> {
     let text = std::fs::read_to_string(&a.labels)
         .map_err(|e| anyhow!("cannot read '{}': {}", a.labels, brdfkit::material::io_reason(&e)))?;
     let labels = Labels::parse(&text, &a.labels, &model, a.custom_traits).map_err(|e| anyhow!("{e}"))?;
-    let set = with_progress(a.quiet, |p| TraitSet::train(&model, &labels, a.components, a.c, p))
-        .map_err(|e| anyhow!("{e}"))?;
+    let set =
+        with_progress(quiet, |p| TraitSet::train(&model, &labels, a.components, a.c, p)).map_err(|e| anyhow!("{e}"))?;
     let json = serde_json::to_string_pretty(&set)?;
     brdfkit_render::image::write_atomic(&a.out, json.as_bytes()).map_err(|e| anyhow!("{e}"))?;
     let mut w = common::stdout();
