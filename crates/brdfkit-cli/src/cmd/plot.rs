@@ -31,6 +31,10 @@ pub struct Args {
     /// Output files, .svg or .png; repeat for both
     #[arg(long, required = true)]
     out: Vec<PathBuf>,
+    /// Accepted by every command; this one writes nothing on stderr but errors
+    #[arg(long, short)]
+    #[allow(dead_code)]
+    quiet: bool,
 }
 
 /// A short label for a material argument: the file stem, or the model name of inline JSON.
