@@ -91,7 +91,6 @@ pub fn run(a: Args) -> Result<()> {
     let ex =
         super::render::OutputArgs { exposure: a.exposure, tonemap: a.tonemap.clone(), quiet: a.quiet }.parse(&a.out)?;
     let tonemap = if a.tonemap.is_some() { ex.tonemap } else { ToneMap::Aces };
-    let exposure = ex.stops.unwrap_or(0.0);
     let mut bsdfs = Vec::new();
     let mut labels = Vec::new();
     for (name, json) in GALLERY {
@@ -119,6 +118,15 @@ pub fn run(a: Args) -> Result<()> {
     };
     settings.validate(a.cell, a.cell).map_err(|e| anyhow!("{e}"))?;
     let cells = CellLighting { env: load_env(&a.env)?, lights: Vec::new(), ambient: Rgb::ZERO, show_background: true };
+    // The same rule as render and sweep: a map file is exposed from its mean luminance.
+    let lit = super::render::Lighting {
+        env: cells.env.clone(),
+        lights: Vec::new(),
+        ambient: Rgb::ZERO,
+        settings,
+        show_background: true,
+    };
+    let exposure = lit.exposure(ex.stops, &a.out, a.quiet);
     let image = with_progress(cells_tile_count(bsdfs.len(), a.cell), a.quiet, "gallery", |done| {
         render_cells(&bsdfs, a.cols, a.cell, &cells, &settings, Some(done)).map_err(|e| anyhow!("{e}"))
     })?;
