@@ -35,11 +35,12 @@ BLINN='{"type":"blinn-phong","diffuse":[0.5,0.1,0.1],"specular":0.4,"exponent":2
     --light point:-4,4,6:60 --cell 140 --title "Blinn-Phong: exponent across, specular down" --quiet \
     --out "$OUT/sweep-blinn-local.png"
 
-# Lobes in polar form, half/difference-angle slice, and rho(theta_o).
+# Lobes in polar form (rough glass fills the lower half: its transmission lobe), the
+# half/difference-angle slice with its colour bar, and rho(theta_o) with error bars.
 "$B" plot '{"type":"lambertian","reflectance":0.8}' \
-    '{"type":"blinn-phong","diffuse":0.3,"specular":0.5,"exponent":40,"normalized":true}' "$GOLD" \
-    --labels lambertian,blinn-phong,ggx-gold --theta-i 45 --perpendicular --log 3 \
+    '{"type":"blinn-phong","diffuse":0.3,"specular":0.5,"exponent":40,"normalized":true}' "$GOLD" rough-glass \
+    --labels lambertian,blinn-phong,ggx-gold,rough-glass --theta-i 45 --perpendicular --log 3 \
     --out "$OUT/plot-lobes.png" --out "$OUT/plot-lobes.svg"
-"$B" slice "$GOLD" --size 256 --tonemap aces --out "$OUT/slice-gold.png"
-"$B" albedo "$GLASS" --steps 30 --samples 20000 --mode importance --plot "$OUT/albedo-glass.png" > /dev/null
+"$B" slice "$GOLD" --size 256 --log 4 --colormap inferno --out "$OUT/slice-gold.png"
+"$B" albedo "$GLASS" --steps 30 --samples 2000 --mode importance --plot "$OUT/albedo-glass.png" > /dev/null
 echo "wrote $(ls "$OUT" | wc -l) files to $OUT"

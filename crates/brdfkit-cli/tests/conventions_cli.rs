@@ -111,6 +111,11 @@ fn numbers_take_exponents_and_give_their_range() {
     );
     one_line_error(&brdfkit(&["synth", "--count", "-1", "--out", s(&dir.join("db"))]), "[1, 100000]");
     one_line_error(&brdfkit(&["bench", "lambertian", "--n", "1e12"]), "[1, 500000000]");
+    for bad in ["0", "1.5", "-0.1", "loud"] {
+        let png = dir.join("g.png");
+        one_line_error(&brdfkit(&["gallery", "--noise", bad, "--out", s(&png)]), "(0, 1], median or off");
+        assert!(!png.exists());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

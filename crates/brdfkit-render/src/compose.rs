@@ -137,7 +137,7 @@ pub fn cells_tile_count(n: usize, cell: usize) -> usize {
 
 /// Render each material alone on the unit sphere at the origin, seen from (0, 0, 4), into the
 /// cells of a grid `cols` wide (row by row), so that the spheres look as `brdfkit render` shows
-/// them and do not light each other. Every cell uses the same seed.
+/// them and do not light each other. Every cell uses the same seed and `settings.spp` samples.
 pub fn render_cells(
     bsdfs: &[Bsdf],
     cols: usize,
@@ -146,19 +146,139 @@ pub fn render_cells(
     settings: &Settings,
     progress: Option<&AtomicUsize>,
 ) -> Result<Image, Error> {
+    Ok(render_cells_to_noise(bsdfs, cols, cell, lighting, settings, None, progress)?.0)
+}
+
+/// How noisy a cell may be: a cell whose relative noise at `settings.spp` is above the target
+/// gets more samples, (noise / target)^2 times as many (the noise of a Monte Carlo estimate
+/// falls as one over the square root of the samples), up to `max_spp`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NoiseTarget {
+    /// The relative noise to reach; None: that of the median cell at `settings.spp`, so that no
+    /// cell is grainier than most.
+    pub relative: Option<f64>,
+    pub max_spp: usize,
+}
+
+/// `render_cells`, with more samples for the cells that are noisier than `target`: the rough
+/// refraction of a glass sphere, for one, is about twice as grainy as an opaque sphere at the
+/// same samples under the studio (19% against 9% relative noise at 64 samples).
+///
+/// Each cell is rendered as two independent halves of `settings.spp` samples (other seeds of
+/// the same sampler); the difference of the halves estimates the noise of their mean, as the
+/// root-mean-square over the pixels that see the sphere divided by their mean luminance. A cell
+/// above the target then gets one more render with the samples still needed, averaged in by
+/// its samples, so that it stays an unbiased estimate with the total count.
+/// `progress` counts the first half's tiles of each cell. Returns the image and the samples
+/// per pixel each cell took.
+pub fn render_cells_to_noise(
+    bsdfs: &[Bsdf],
+    cols: usize,
+    cell: usize,
+    lighting: &CellLighting,
+    settings: &Settings,
+    target: Option<NoiseTarget>,
+    progress: Option<&AtomicUsize>,
+) -> Result<(Image, Vec<usize>), Error> {
     let cols = cols.clamp(1, bsdfs.len().max(1));
     let rows = bsdfs.len().div_ceil(cols);
-    let mut out = Image::new(cols * cell, rows * cell);
-    for (i, b) in bsdfs.iter().enumerate() {
-        let mut scene = Scene::single(b.clone(), lighting.env.clone(), cell, cell);
-        scene.camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, CELL_FOV, cell, cell);
-        scene.lights = lighting.lights.clone();
-        scene.ambient = lighting.ambient;
-        scene.show_background = lighting.show_background;
-        let img = render(&scene, settings, progress)?.image;
-        out.blit(&img, (i % cols) * cell, (i / cols) * cell);
+    let scenes: Vec<Scene> = bsdfs
+        .iter()
+        .map(|b| {
+            let mut scene = Scene::single(b.clone(), lighting.env.clone(), cell, cell);
+            scene.camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, CELL_FOV, cell, cell);
+            scene.lights = lighting.lights.clone();
+            scene.ambient = lighting.ambient;
+            scene.show_background = lighting.show_background;
+            scene
+        })
+        .collect();
+    // Every cell at settings.spp: (sum of sample-weighted passes, samples, noise).
+    let mut cells = Vec::with_capacity(scenes.len());
+    for scene in &scenes {
+        cells.push(match target {
+            Some(_) if settings.spp >= 2 => halves(scene, settings, progress)?,
+            _ => (render(scene, settings, progress)?.image, settings.spp, 0.0),
+        });
     }
-    Ok(out)
+    if let Some(t) = target.filter(|_| settings.spp >= 2) {
+        let goal = t.relative.unwrap_or_else(|| {
+            let mut noise: Vec<f64> = cells.iter().map(|c| c.2).filter(|n| n.is_finite()).collect();
+            noise.sort_by(f64::total_cmp);
+            noise.get(noise.len() / 2).copied().unwrap_or(0.0)
+        });
+        for (scene, (sum, n, noise)) in scenes.iter().zip(&mut cells) {
+            let wanted = (settings.spp as f64 * (*noise / goal).powi(2)).ceil();
+            if goal > 0.0 && noise.is_finite() && wanted > *n as f64 && t.max_spp > *n {
+                let extra = (wanted.min(t.max_spp as f64) as usize).saturating_sub(*n);
+                let s = Settings { spp: extra, seed: settings.seed ^ PASS_SEEDS[1], ..*settings };
+                *sum = weighted_sum(sum, &render(scene, &s, None)?.image, extra as f32);
+                *n += extra;
+            }
+        }
+        for (sum, n, _) in &mut cells {
+            let inv = 1.0 / *n as f32;
+            for p in &mut sum.data {
+                *p = p.map(|v| v * inv);
+            }
+        }
+    }
+    let mut out = Image::new(cols * cell, rows * cell);
+    for (i, (img, _, _)) in cells.iter().enumerate() {
+        out.blit(img, (i % cols) * cell, (i / cols) * cell);
+    }
+    Ok((out, cells.iter().map(|c| c.1).collect()))
+}
+
+/// Seeds of a cell's independent passes after the first.
+const PASS_SEEDS: [u64; 2] = [0x9e37_79b9_7f4a_7c15, 0xd1b5_4a32_d192_ed03];
+
+/// A cell as two independent halves of `settings.spp` samples: their sum weighted by samples,
+/// the samples, and the relative noise of their mean.
+fn halves(scene: &Scene, settings: &Settings, progress: Option<&AtomicUsize>) -> Result<(Image, usize, f64), Error> {
+    let half_a = settings.spp / 2;
+    let half_b = settings.spp - half_a;
+    let a = render(scene, &Settings { spp: half_a, ..*settings }, progress)?.image;
+    let b = render(scene, &Settings { spp: half_b, seed: settings.seed ^ PASS_SEEDS[0], ..*settings }, None)?.image;
+    let mut sum = weighted_sum(&Image::new(a.width, a.height), &a, half_a as f32);
+    sum = weighted_sum(&sum, &b, half_b as f32);
+    Ok((sum, settings.spp, relative_noise(scene, &a, &b)))
+}
+
+/// `acc + w img`, pixel by pixel.
+fn weighted_sum(acc: &Image, img: &Image, w: f32) -> Image {
+    let mut out = acc.clone();
+    for (o, p) in out.data.iter_mut().zip(&img.data) {
+        for c in 0..3 {
+            o[c] += w * p[c];
+        }
+    }
+    out
+}
+
+/// The relative noise of the mean of two independent renders `a` and `b` of `scene`: over the
+/// pixels whose centre sees a sphere, the root-mean-square of (L_a - L_b) / 2 (luminance) over
+/// the mean of (L_a + L_b) / 2. Zero where no pixel sees a sphere; infinite for a black sphere
+/// that is noisy.
+pub fn relative_noise(scene: &Scene, a: &Image, b: &Image) -> f64 {
+    let lum = |p: [f32; 3]| brdfkit::math::luminance(p[0] as f64, p[1] as f64, p[2] as f64);
+    let (mut sq, mut mean, mut n) = (0.0, 0.0, 0usize);
+    for y in 0..a.height {
+        for x in 0..a.width {
+            let d = scene.camera.ray_direction(x as f64 + 0.5, y as f64 + 0.5);
+            if scene.intersect(scene.camera.position, d, f64::INFINITY, None).is_none() {
+                continue;
+            }
+            let (la, lb) = (lum(a.get(x, y)), lum(b.get(x, y)));
+            sq += 0.25 * (la - lb) * (la - lb);
+            mean += 0.5 * (la + lb);
+            n += 1;
+        }
+    }
+    if n == 0 || sq == 0.0 {
+        return 0.0;
+    }
+    (sq / n as f64).sqrt() / (mean / n as f64)
 }
 
 /// One `--vary FIELD=v1,v2,...` of a sweep.

@@ -4,7 +4,10 @@
 use brdfkit::catalog::GALLERY;
 use brdfkit::material::MaterialDesc;
 use brdfkit::{Bsdf, Rgb, Vec3};
-use brdfkit_render::compose::{CELL_FOV, CellLighting, GridLayout, Vary, labelled_grid, render_cells, sweep_materials};
+use brdfkit_render::compose::{
+    CELL_FOV, CellLighting, GridLayout, NoiseTarget, Vary, labelled_grid, relative_noise, render_cells,
+    render_cells_to_noise, sweep_materials,
+};
 use brdfkit_render::plot::{Canvas, Curve, PALETTE, PolarPanel, lobe_curve};
 use brdfkit_render::{Camera, EnvMap, Image, Integrator, Light, Scene, Settings, ToneMap, render};
 use std::sync::Arc;
@@ -149,7 +152,7 @@ fn polar_plot_draws_each_material_and_the_lobe_on_the_mirror_side() {
     panel.draw(&mut canvas, 0.0, 0.0, 500.0, 360.0);
     let svg = canvas.to_svg();
     for c in &PALETTE[..2] {
-        assert!(svg.contains(&format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])));
+        assert!(svg.contains(&format!("#{:02X}{:02X}{:02X}", c[0], c[1], c[2])));
     }
     let r = canvas.to_raster();
     // The glossy curve's pixels lie on the mirror side (left of the centre, as the light is at
@@ -175,4 +178,56 @@ fn polar_plot_draws_each_material_and_the_lobe_on_the_mirror_side() {
     let r = alone.to_raster();
     let (dl, dr) = side(&r, PALETTE[0]);
     assert!(dl > 50 && dr > 50 && (dl as f64 / dr as f64 - 1.0).abs() < 0.2, "diffuse lobe {dl} / {dr}");
+}
+
+/// A cell's scene as `render_cells` builds it, for measuring its noise.
+fn cell_scene(b: &Bsdf, env: Option<Arc<EnvMap>>, cell: usize) -> Scene {
+    let mut scene = Scene::single(b.clone(), env, cell, cell);
+    scene.camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, CELL_FOV, cell, cell);
+    scene
+}
+
+#[test]
+fn noisy_cells_get_the_samples_that_bring_them_to_the_target() {
+    let cell = 48;
+    let env = Some(Arc::new(EnvMap::studio(64)));
+    let lighting = CellLighting { env: env.clone(), lights: vec![], ambient: Rgb::ZERO, show_background: true };
+    let glass = bsdf(r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.2}}"#);
+    let gold = bsdf(
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.3},"fresnel":{"type":"conductor","material":"Au"}}"#,
+    );
+    let bsdfs = [glass, gold];
+    let target = NoiseTarget { relative: Some(0.05), max_spp: 2048 };
+    // The noise of one image: that of the mean of two independent ones times sqrt(2).
+    let noise_of = |b: &Bsdf, seeds: [u64; 2], t: Option<NoiseTarget>| -> (f64, usize) {
+        let mut imgs = Vec::new();
+        let mut spp = 0;
+        for seed in seeds {
+            let s = Settings { integrator: Integrator::Path, spp: 32, max_depth: 6, seed, ..Settings::default() };
+            let (img, n) = render_cells_to_noise(std::slice::from_ref(b), 1, cell, &lighting, &s, t, None).unwrap();
+            imgs.push(img);
+            spp = n[0];
+        }
+        (relative_noise(&cell_scene(b, env.clone(), cell), &imgs[0], &imgs[1]) * 2f64.sqrt(), spp)
+    };
+    let (glass_plain, n) = noise_of(&bsdfs[0], [1, 2], None);
+    assert_eq!(n, 32);
+    assert!(glass_plain > 0.15, "rough glass at 32 spp is grainy: {glass_plain}");
+    let (glass_more, n) = noise_of(&bsdfs[0], [1, 2], Some(target));
+    assert!(n > 8 * 32 && n <= 2048, "rough glass gets many more samples: {n}");
+    assert!(glass_more < 0.065, "and reaches the target: {glass_more} at {n} spp");
+    let loose = NoiseTarget { relative: Some(0.5), max_spp: 2048 };
+    let (gold_noise, n) = noise_of(&bsdfs[1], [1, 2], Some(loose));
+    assert!(gold_noise < 0.5, "{gold_noise}");
+    assert_eq!(n, 32, "a cell already below the target keeps its samples");
+    // The grid reports the samples of each cell; against the median cell (of glass, gold and
+    // a Lambertian), the glass gets more and the others keep theirs.
+    let lambert = bsdf(r#"{"type":"lambertian","reflectance":0.5}"#);
+    let three = [bsdfs[0].clone(), bsdfs[1].clone(), lambert];
+    let s = Settings { integrator: Integrator::Path, spp: 32, max_depth: 6, seed: 3, ..Settings::default() };
+    let (_, spp) = render_cells_to_noise(&bsdfs, 2, cell, &lighting, &s, Some(target), None).unwrap();
+    assert!(spp[0] > 8 * 32 && spp[0] > spp[1], "the glass needs more than the gold: {spp:?}");
+    let median = NoiseTarget { relative: None, max_spp: 2048 };
+    let (_, spp) = render_cells_to_noise(&three, 3, cell, &lighting, &s, Some(median), None).unwrap();
+    assert!(spp[0] > 2 * 32 && spp[1..].iter().filter(|n| **n == 32).count() >= 1, "{spp:?}");
 }

@@ -49,69 +49,18 @@ pub fn erfc(x: f64) -> f64 {
     libm::erfc(x)
 }
 
-/// Inverse error function on (-1, 1), returning +-infinity at +-1.
-///
-/// Initial guess from Giles, "Approximating the erfinv function" (GPU Computing Gems, 2011),
-/// refined by Newton steps to full double precision.
+/// Inverse error function on (-1, 1), returning +-infinity at and beyond +-1 and NaN for NaN
+/// (statrs' `erf_inv`, the rational approximations of Boost.Math).
 pub fn erfinv(x: f64) -> f64 {
     if x.is_nan() {
-        return f64::NAN;
-    }
-    if x <= -1.0 {
-        return f64::NEG_INFINITY;
-    }
-    if x >= 1.0 {
-        return f64::INFINITY;
-    }
-    let w = -((1.0 - x) * (1.0 + x)).ln();
-    let mut y = if w < 5.0 {
-        let w = w - 2.5;
-        let mut p = 2.810_226_36e-08;
-        p = 3.432_739_39e-07 + p * w;
-        p = -3.523_387_7e-06 + p * w;
-        p = -4.391_506_54e-06 + p * w;
-        p = 0.000_218_580_87 + p * w;
-        p = -0.001_253_725_03 + p * w;
-        p = -0.004_177_681_64 + p * w;
-        p = 0.246_640_727 + p * w;
-        p = 1.501_409_41 + p * w;
-        p * x
+        f64::NAN
+    } else if x <= -1.0 {
+        f64::NEG_INFINITY
+    } else if x >= 1.0 {
+        f64::INFINITY
     } else {
-        let w = w.sqrt() - 3.0;
-        let mut p = -0.000_200_214_257;
-        p = 0.000_100_950_558 + p * w;
-        p = 0.001_349_343_22 + p * w;
-        p = -0.003_673_428_44 + p * w;
-        p = 0.005_739_507_73 + p * w;
-        p = -0.007_622_461_3 + p * w;
-        p = 0.009_438_870_47 + p * w;
-        p = 1.001_674_06 + p * w;
-        p = 2.832_976_82 + p * w;
-        p * x
-    };
-    // Newton on erf(y) - x (d/dy erf(y) = 2/sqrt(pi) exp(-y^2)); in the tails on
-    // erfc(|y|) - (1 - |x|), whose right-hand side is exact there.
-    let (sign, xa) = (x.signum(), x.abs());
-    let mut ya = y.abs();
-    for _ in 0..8 {
-        let d = 2.0 / PI.sqrt() * (-ya * ya).exp();
-        if !(d > 0.0) {
-            break;
-        }
-        let step = if xa > 0.5 {
-            // Newton on ln erfc(y) = ln(1 - |x|), nearly linear in the far tail.
-            let e = erfc(ya);
-            -(e.ln() - (1.0 - xa).ln()) * e / d
-        } else {
-            (erf(ya) - xa) / d
-        };
-        ya -= step;
-        if step.abs() < 1e-15 * ya.max(1.0) {
-            break;
-        }
+        statrs::function::erf::erf_inv(x)
     }
-    y = sign * ya;
-    y
 }
 
 /// Luminance of a linear-sRGB triple (Rec. 709 weights).

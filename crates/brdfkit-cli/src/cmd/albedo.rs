@@ -58,7 +58,7 @@ pub fn run(a: Args) -> Result<()> {
         })
         .collect();
     if let Some(p) = &a.plot {
-        crate::cmd::plot::albedo_plot(&rows, &format!("rho(theta_o) of {}", a.material), p)?;
+        crate::cmd::plot::albedo_plot(&rows, &format!("rho(theta_o) of {}", a.material), mode, a.samples, p)?;
     }
     let mut out = common::stdout();
     if a.json {

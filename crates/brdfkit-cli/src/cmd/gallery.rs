@@ -6,7 +6,9 @@ use anyhow::{Result, anyhow};
 use brdfkit::Rgb;
 use brdfkit::catalog::GALLERY;
 use brdfkit::material::MaterialDesc;
-use brdfkit_render::compose::{CellLighting, GridLayout, cells_tile_count, labelled_grid, render_cells};
+use brdfkit_render::compose::{
+    CellLighting, GridLayout, NoiseTarget, cells_tile_count, labelled_grid, render_cells_to_noise,
+};
 use brdfkit_render::image::OutputKind;
 use brdfkit_render::{Integrator, Settings, ToneMap};
 use std::path::PathBuf;
@@ -22,9 +24,18 @@ pub struct Args {
     /// Size of each sphere's cell in pixels, [16, 2048]
     #[arg(long, default_value_t = 160, value_parser = crate::args::whole(16, 2048), allow_negative_numbers = true)]
     cell: usize,
-    /// Samples per pixel
+    /// Samples per pixel of every cell (a noisy cell gets more: --noise)
     #[arg(long, default_value_t = 64, value_parser = crate::args::whole(1, brdfkit_render::render::MAX_SPP), allow_negative_numbers = true)]
     spp: usize,
+    /// The relative noise a cell may have: a number in (0, 1], `median` (the default: that of
+    /// the median cell at --spp, so that no sphere is grainier than most) or `off` (every cell
+    /// --spp samples). A cell noisier than this at --spp (the rough refraction of glass) gets
+    /// (noise / NOISE)^2 times the samples, up to --max-spp
+    #[arg(long, default_value = "median", value_parser = noise_target, allow_negative_numbers = true)]
+    noise: Noise,
+    /// The most samples per pixel a noisy cell gets
+    #[arg(long, default_value_t = 256, value_parser = crate::args::whole(1, brdfkit_render::render::MAX_SPP), allow_negative_numbers = true)]
+    max_spp: usize,
     /// Longest path in segments (enough for light to pass through glass)
     #[arg(long, default_value_t = 6, value_parser = crate::args::whole(1, brdfkit_render::render::MAX_DEPTH), allow_negative_numbers = true)]
     max_depth: usize,
@@ -52,6 +63,25 @@ pub struct Args {
     /// ../shared/data/brdfs/cornell (or $BRDFKIT_DATA/brdfs/cornell) when they are there
     #[arg(long, value_name = "FILE")]
     measured: Vec<String>,
+}
+
+/// `--noise`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Noise {
+    Off,
+    Median,
+    Relative(f64),
+}
+
+fn noise_target(s: &str) -> Result<Noise, String> {
+    match s {
+        "off" => Ok(Noise::Off),
+        "median" => Ok(Noise::Median),
+        _ => match s.parse::<f64>() {
+            Ok(v) if v > 0.0 && v <= 1.0 => Ok(Noise::Relative(v)),
+            _ => Err("must be a relative noise in (0, 1], median or off".to_string()),
+        },
+    }
 }
 
 /// The Cornell measurements the gallery shows by default, in this order.
@@ -127,9 +157,22 @@ pub fn run(a: Args) -> Result<()> {
         show_background: true,
     };
     let exposure = lit.exposure(ex.stops, &a.out, a.quiet);
-    let image = with_progress(cells_tile_count(bsdfs.len(), a.cell), a.quiet, "gallery", |done| {
-        render_cells(&bsdfs, a.cols, a.cell, &cells, &settings, Some(done)).map_err(|e| anyhow!("{e}"))
+    let max_spp = a.max_spp.max(a.spp);
+    let target = match a.noise {
+        Noise::Off => None,
+        Noise::Median => Some(NoiseTarget { relative: None, max_spp }),
+        Noise::Relative(v) => Some(NoiseTarget { relative: Some(v), max_spp }),
+    };
+    let (image, spp) = with_progress(cells_tile_count(bsdfs.len(), a.cell), a.quiet, "gallery", |done| {
+        render_cells_to_noise(&bsdfs, a.cols, a.cell, &cells, &settings, target, Some(done)).map_err(|e| anyhow!("{e}"))
     })?;
+    if !a.quiet {
+        let more: Vec<String> =
+            labels.iter().zip(&spp).filter(|(_, n)| **n > a.spp).map(|(l, n)| format!("{l} {n}")).collect();
+        if !more.is_empty() {
+            eprintln!("note: more samples per pixel for the noisiest cells (--noise): {}", more.join(", "));
+        }
+    }
     match brdfkit_render::image::output_kind(&a.out).map_err(|e| anyhow!("{e}"))? {
         OutputKind::Exr => image.save(&a.out, exposure, tonemap).map_err(|e| anyhow!("{e}")),
         OutputKind::Png => {
