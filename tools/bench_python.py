@@ -2,10 +2,11 @@
 """Throughput of `Material.eval` on 10 M pairs from numpy against `brdfkit bench` on the same
 material, in the same run (a benchmark, not a test).
 
-    python tools/bench_python.py [--n 10000000] [--reps 7] [--material JSON] [--bin target/release/brdfkit]
+    python tools/bench_python.py [--n 10000000] [--reps 7] [--rounds 5] [--material JSON] [--bin target/release/brdfkit]
 
 Both sides: pairs uniform on the upper hemisphere, float32, all cores, median of `reps` timed
-passes after one warm-up. The Python side hands (N, 3) C-contiguous float32 arrays to
+passes after one warm-up. The two sides alternate for `rounds` rounds (the machine's speed
+drifts), and the ratio printed is the median of the rounds' ratios. The Python side hands (N, 3) C-contiguous float32 arrays to
 `m.eval` and gets an (N, 3) float32 array back (the conversion to the batch path's
 structure-of-arrays buffers included); `brdfkit bench` times `f_batch` on arrays already in
 structure-of-arrays form.
@@ -36,22 +37,24 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10_000_000)
     ap.add_argument("--reps", type=int, default=7)
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--material", default=json.dumps(GGX))
     ap.add_argument("--bin", default=str(Path(__file__).resolve().parents[1] / "target" / "release" / "brdfkit"))
     ap.add_argument("--op", default="f", choices=["f", "pdf"])
     a = ap.parse_args()
 
-    out = subprocess.run(
-        [a.bin, "bench", a.material, "--n", str(a.n), "--reps", str(a.reps), "--op", a.op],
-        capture_output=True, text=True, check=True,
-    ).stdout
-    fields = dict(line.split(": ", 1) for line in out.strip().splitlines())
-    rust = float(fields["evals_per_second"])
+    def bench():
+        out = subprocess.run(
+            [a.bin, "bench", a.material, "--n", str(a.n), "--reps", str(a.reps), "--op", a.op],
+            capture_output=True, text=True, check=True,
+        ).stdout
+        return dict(line.split(": ", 1) for line in out.strip().splitlines())
 
     m = brdfkit.Material(json.loads(a.material))
     rng = np.random.default_rng(7)
     wo, wi = hemisphere(rng, a.n), hemisphere(rng, a.n)
     op = m.eval if a.op == "f" else m.pdf
+    buf = np.empty((a.n, 3) if a.op == "f" else (a.n,), dtype=np.float32)
 
     def timed(**kw):
         op(wo, wi, **kw)  # warm-up
@@ -60,20 +63,27 @@ def main():
             t = time.perf_counter()
             f = op(wo, wi, **kw)
             rates.append(a.n / (time.perf_counter() - t))
-        return float(np.median(rates)), max(rates), f
+        return float(np.median(rates)), f
 
-    # A new output array each call (what `f = m.eval(wo, wi)` does), and a preallocated one
-    # (`out=`), as `brdfkit bench` reuses its output buffers.
-    py, best, f = timed()
-    buf = np.empty((a.n, 3) if a.op == "f" else (a.n,), dtype=np.float32)
-    py_out, best_out, _ = timed(out=buf)
-    print(f"material: {a.material}")
-    print(f"op: {a.op}   pairs: {a.n}   repetitions: {a.reps}")
-    print(f"simd: {fields['simd']}   threads: {fields['threads']}   path: {fields['path']}")
-    print(f"brdfkit bench: {rust:.4e} evals/s (median)")
     name = "eval" if a.op == "f" else "pdf"
-    print(f"python m.{name}(wo, wi): {py:.4e} evals/s (median; best {best:.4e})   ratio to bench {py / rust:.3f}")
-    print(f"python m.{name}(wo, wi, out=buf): {py_out:.4e} evals/s (median; best {best_out:.4e})   ratio to bench {py_out / rust:.3f}")
+    print(f"material: {a.material}")
+    print(f"op: {a.op}   pairs: {a.n}   repetitions: {a.reps}   rounds: {a.rounds}")
+    rows = []
+    for r in range(a.rounds):
+        fields = bench()
+        rust = float(fields["evals_per_second"])
+        # A new output array each call (what `f = m.eval(wo, wi)` does), and a preallocated one
+        # (`out=`), as `brdfkit bench` reuses its output buffers.
+        py, f = timed()
+        py_out, _ = timed(out=buf)
+        rows.append((rust, py, py_out))
+        if r == 0:
+            print(f"simd: {fields['simd']}   threads: {fields['threads']}   path: {fields['path']}")
+        print(f"round {r + 1}: brdfkit bench {rust:.4e}   m.{name}(wo, wi) {py:.4e} ({py / rust:.3f})   "
+              f"m.{name}(wo, wi, out=buf) {py_out:.4e} ({py_out / rust:.3f})")
+    med = lambda v: float(np.median(v))
+    print(f"median ratio m.{name}(wo, wi) / bench: {med([p / b for b, p, _ in rows]):.3f}")
+    print(f"median ratio m.{name}(wo, wi, out=buf) / bench: {med([q / b for b, _, q in rows]):.3f}")
     print(f"checksum {float(np.sum(f, dtype=np.float64)):.6e}")
 
 

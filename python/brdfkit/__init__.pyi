@@ -118,8 +118,18 @@ def fit(
     starts: int = 2,
     seed: int = 0,
     max_samples: int = 32768,
+    report: Optional[PathLike] = None,
 ) -> Tuple[Material, Dict[str, Any]]:
-    """`brdfkit fit DATA --model TEMPLATE`: the fitted material and the --json report."""
+    """`brdfkit fit DATA --model TEMPLATE [--report F.png]`: the fitted material and the --json report."""
+
+def fit_all(
+    data: Union[MaterialLike, PathLike],
+    metric: str = "ngan",
+    starts: int = 2,
+    seed: int = 0,
+    max_samples: int = 32768,
+) -> List[Dict[str, Any]]:
+    """`brdfkit fit DATA --all-models`: every built-in template's fit, sorted by error (data may be a folder)."""
 
 def simd_level() -> str:
     """The SIMD level of the float32 batch path and the thread count."""

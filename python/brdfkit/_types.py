@@ -27,3 +27,29 @@ class Albedo(NamedTuple):
     """(K, 3) the estimate per RGB channel."""
     stderr: np.ndarray
     """(K, 3) its standard error."""
+
+
+class Directions(NamedTuple):
+    """Measurement directions for the data-driven model (`brdfkit.db.Model.directions`)."""
+
+    directions: np.ndarray
+    """(n, 6) rows wi_x, wi_y, wi_z, wo_x, wo_y, wo_z: the chosen bins' centres."""
+    condition: float
+    """The condition number of the chosen design."""
+    random_condition: float
+    """The condition number of as many bins drawn at random, for comparison."""
+
+
+class NavigationStep(NamedTuple):
+    """One step of `brdfkit.db.Model.navigate`."""
+
+    table: "object"
+    """The step's material as a brdfkit.MerlTable (valid: no negative values, albedo at most 1)."""
+    score: float
+    """The trait's SVM decision value at the step."""
+    max_albedo: float
+    """The largest hemispherical albedo of the step's table."""
+    energy_scale: float
+    """The factor the table was scaled by to keep its albedo at most 1 (1: none)."""
+    clamped_negative: int
+    """Negative values clamped to 0."""

@@ -106,6 +106,32 @@ def test_unnormalised_directions_and_lists():
     assert m.eval(wo.astype(np.float32), wi).dtype == np.float64
 
 
+def test_float32_rows_in_place_normalise_and_fall_back():
+    # Contiguous float32 rows take the batch path's row entry point: scaled rows are normalised,
+    # rows whose square overflows float32 (finite, over 1.8e19) take the checked gather, and a
+    # bad row far into a long array is still found and named.
+    m = brdfkit.Material(GGX_GOLD)
+    rng = np.random.default_rng(11)
+    n = 10_000
+    wo = directions(rng, n).astype(np.float32)
+    wi = directions(rng, n).astype(np.float32)
+    f = m.eval(wo, wi)
+    p = m.pdf(wo, wi)
+    scale = rng.uniform(0.1, 10.0, size=(n, 1)).astype(np.float32)
+    np.testing.assert_allclose(m.eval(wo * scale, wi), f, rtol=2e-3, atol=1e-5 * f.max())
+    np.testing.assert_allclose(m.pdf(wo, wi * scale), p, rtol=2e-3, atol=1e-5 * p.max())
+    big = wi.copy()
+    big[7777] *= np.float32(1e25)
+    np.testing.assert_allclose(m.eval(wo, big), f, rtol=2e-3, atol=1e-5 * f.max())
+    np.testing.assert_allclose(m.pdf(wo, big), p, rtol=2e-3, atol=1e-5 * p.max())
+    bad = wi.copy()
+    bad[9001] = 0
+    raises("wi[9001] has zero length", m.eval, wo, bad)
+    raises("wi[9001] has zero length", m.pdf, wo, bad)
+    # The f64 path agrees with the rows to float32 precision.
+    np.testing.assert_allclose(f, m.eval(wo.astype(np.float64), wi.astype(np.float64)), rtol=2e-3, atol=1e-5 * f.max())
+
+
 def test_empty_input():
     m = brdfkit.Material(GGX_GOLD)
     assert m.eval(np.zeros((0, 3)), np.zeros((0, 3))).shape == (0, 3)

@@ -111,6 +111,17 @@ fn numbers_take_exponents_and_give_their_range() {
     );
     one_line_error(&brdfkit(&["synth", "--count", "-1", "--out", s(&dir.join("db"))]), "[1, 100000]");
     one_line_error(&brdfkit(&["bench", "lambertian", "--n", "1e12"]), "[1, 500000000]");
+    // The ranges of the fitter's and the data-driven model's options are in their parsers too,
+    // so they are refused before any file is read.
+    let (model, map) = (dir.join("none.safetensors"), dir.join("map.png"));
+    let (model, map) = (s(&model), s(&map));
+    one_line_error(&brdfkit(&["fit", "ggx-gold", "--model", "ggx", "--max-samples", "10"]), "at least 64");
+    one_line_error(&brdfkit(&["fit", "ggx-gold", "--model", "ggx", "--starts", "2e3"]), "[0, 1000]");
+    one_line_error(&brdfkit(&["db", "build", s(&dir), "--out", model, "--components", "0"]), "at least 1");
+    one_line_error(&brdfkit(&["db", "map", "--model", model, "--out", map, "--cell", "8"]), "[16, 512]");
+    one_line_error(&brdfkit(&["db", "map", "--model", model, "--out", map, "--width", "1e5"]), "[200, 8000]");
+    one_line_error(&brdfkit(&["db", "project", "t.binary", "--model", model, "--components", "-1"]), "at least 1");
+    one_line_error(&brdfkit(&["db", "compare", "--model", model, "--random", "1e6"]), "[0, 100000]");
     for bad in ["0", "1.5", "-0.1", "loud"] {
         let png = dir.join("g.png");
         one_line_error(&brdfkit(&["gallery", "--noise", bad, "--out", s(&png)]), "(0, 1], median or off");

@@ -467,6 +467,20 @@ pub struct LooRow {
     pub failures: usize,
 }
 
+/// Check the dimensions `leave_one_out` and `random_validity` are asked to compare: each in
+/// [1, max], max the components the model keeps and at most its number of materials less 3.
+pub fn check_dims(model: &crate::Model, dims: &[usize]) -> Result<()> {
+    let max = model.k.min(model.n().saturating_sub(3));
+    match dims.iter().find(|&&d| d == 0 || d > max) {
+        Some(d) => Err(Error::new(format!(
+            "{d} must be in [1, {max}] for this model ({} materials, {} components)",
+            model.n(),
+            model.k
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Leave-one-out reconstruction of every material of a database from the others: PCA with D
 /// components against the embedding of dimension D learned in the training set's first `k` PCA
 /// coordinates. `coords` is N x r (all components); `columns` the model's M, for the RMS.

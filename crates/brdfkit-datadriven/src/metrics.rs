@@ -57,6 +57,26 @@ pub struct Errors {
     pub log: f64,
 }
 
+/// The errors of reconstructing a table's BRDF values `rho` (3 a used bin) from its first k
+/// coordinates, for k = 0 (the mean table) up to the components the model keeps (`brdfkit db
+/// error`): entry k is the reconstruction from k coordinates, its negative values clamped to 0
+/// before it is compared in BRDF units.
+pub fn errors_by_components(model: &Model, rho: &[f32]) -> Vec<Errors> {
+    let geo = BinGeometry::of(&model.bins);
+    let x = model.map(rho);
+    let c = model.project_mapped(&x, model.k);
+    (0..=model.k)
+        .map(|k| {
+            let xr = model.reconstruct_mapped(&c[..k]);
+            let mut rr = model.unmap(&xr);
+            for v in &mut rr {
+                *v = v.max(0.0);
+            }
+            errors(&geo, rho, &rr, &x, &xr)
+        })
+        .collect()
+}
+
 /// Errors of `rec` against `truth` (BRDF values, 3 a bin) and their mapped values.
 pub fn errors(geo: &BinGeometry, truth: &[f32], rec: &[f32], truth_x: &[f32], rec_x: &[f32]) -> Errors {
     let n = geo.weight.len();

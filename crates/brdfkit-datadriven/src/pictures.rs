@@ -55,6 +55,33 @@ pub fn sphere_row(
     Ok(labelled_grid(&img, &layout, 0.0, ToneMap::Aces))
 }
 
+/// The map of a model's materials (`brdfkit db map`): each material's sphere, rendered from its
+/// reconstruction, at its first two coordinates, or at its first two embedding coordinates with
+/// `embedded`.
+pub fn model_map(model: &Model, embedded: bool, size: (usize, usize), style: SphereStyle) -> Result<Raster> {
+    let (points, axes): (Vec<(f64, f64)>, (&str, &str)) = if embedded {
+        let e = model
+            .embedding
+            .as_ref()
+            .ok_or_else(|| Error::new("the model has no embedding (build it with --embed D)"))?;
+        if e.dim < 2 {
+            return Err(Error::new("the embedding has one dimension; a map needs two"));
+        }
+        ((0..model.n()).map(|i| (e.points[(i, 0)], e.points[(i, 1)])).collect(), ("embedding 1", "embedding 2"))
+    } else {
+        if model.rank() < 2 {
+            return Err(Error::new("the model has one component; a map needs two"));
+        }
+        (
+            (0..model.n()).map(|i| (model.coords_of(i)[0], model.coords_of(i)[1])).collect(),
+            ("component 1", "component 2"),
+        )
+    };
+    let bsdfs: Vec<_> = (0..model.n()).map(|i| bsdf_of(model, &model.decode(&model.coords_of(i)[..model.k]))).collect();
+    let title = format!("{} materials, {} mapping", model.n(), model.mapping.name());
+    map_picture(&points, &bsdfs, &model.names, axes, size, style, &title)
+}
+
 /// A map: each material's sphere at its 2D position (scaled to the picture), its name under it,
 /// the axes named at the edges.
 pub fn map_picture(

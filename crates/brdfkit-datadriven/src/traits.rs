@@ -328,6 +328,14 @@ impl TraitSet {
         decision(&t.weights, t.bias, &features(&c[..self.components], &self.scale))
     }
 
+    /// The decision value f(c) of every trained trait for a table's BRDF values at the model's
+    /// bins (`brdfkit db classify`), in the set's order: positive where the trait is present.
+    pub fn classify<'a>(&'a self, model: &Model, rho: &[f32]) -> Vec<(&'a Trait, f64)> {
+        let mut c = model.project_mapped(&model.map(rho), model.k);
+        c.resize(model.rank(), 0.0);
+        self.traits.iter().filter(|t| t.untrained.is_none()).map(|t| (t, self.score(t, &c))).collect()
+    }
+
     /// The gradient of f in coordinate space (length `components`).
     pub fn gradient(&self, t: &Trait) -> Vec<f64> {
         t.weights.iter().zip(&self.scale).map(|(w, s)| w / s).collect()

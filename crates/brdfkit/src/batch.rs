@@ -8,7 +8,7 @@
 
 use crate::bsdf::Bsdf;
 use crate::bxdf::{BxdfFlags, Model, ModelVisitor, Sampled, TransportMode};
-use crate::lanes::{Kernel, Level, Mask, Real, V3, dispatch};
+use crate::lanes::{C3, Kernel, Level, Mask, Real, V3, dispatch};
 
 /// Evaluate f for every pair (wo[k], wi[k]) of unit local directions at the active level.
 /// Panics if the slices differ in length.
@@ -46,6 +46,29 @@ pub fn pdf_batch_at(bsdf: &Bsdf, level: Level, wo: [&[f32]; 3], wi: [&[f32]; 3],
         "pdf_batch: every slice must have the same length"
     );
     dispatch(level, Density { bsdf, wo, wi, out });
+}
+
+/// `f_batch_at` for directions held as rows of three numbers (x, y, z: numpy's (N, 3) arrays,
+/// most renderers' vectors), read and written in place. Rows unit to within 8 ulp of 1 in
+/// |v|^2 are taken as they are and others are normalised. Returns false, with `out` unspecified,
+/// when a row is zero or not finite. Panics unless `wo`, `wi` and `out` hold the same number
+/// of rows (three numbers each).
+pub fn f_rows_at(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], mode: TransportMode, out: &mut [f32]) -> bool {
+    assert!(
+        wo.len() % 3 == 0 && wi.len() == wo.len() && out.len() == wo.len(),
+        "f_rows: wo, wi and out must hold the same number of rows of three"
+    );
+    dispatch(level, Eval { bsdf, wo: Rows(wo), wi: Rows(wi), mode, out: RowsOut(out) })
+}
+
+/// `pdf_batch_at` for directions held as rows of three numbers, as `f_rows_at` reads them; one
+/// density a row. Returns false when a row is zero or not finite.
+pub fn pdf_rows_at(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], out: &mut [f32]) -> bool {
+    assert!(
+        wo.len() % 3 == 0 && wi.len() == wo.len() && 3 * out.len() == wo.len(),
+        "pdf_rows: wo and wi must hold one row of three for each value of out"
+    );
+    dispatch(level, Density { bsdf, wo: Rows(wo), wi: Rows(wi), out })
 }
 
 /// The outputs of `sample_batch`: the sampled direction, the weight f |cos theta_i| / pdf, and
@@ -179,65 +202,154 @@ fn store<T: Real>(v: T, s: &mut [f32], i: usize, len: usize) {
     }
 }
 
-struct Eval<'a> {
-    bsdf: &'a Bsdf,
-    wo: [&'a [f32]; 3],
-    wi: [&'a [f32]; 3],
-    mode: TransportMode,
-    out: [&'a mut [f32]; 3],
+/// Where a batch's directions come from: three slices (structure of arrays) or rows of three.
+trait Directions: Copy {
+    /// The number of directions.
+    fn count(self) -> usize;
+    /// Directions `i..i + len` as unit vectors (padding lanes hold the normal), and the lanes
+    /// whose direction is zero or not finite.
+    fn load<T: Real>(self, i: usize, len: usize) -> (V3<T>, T::Mask);
 }
 
-impl Kernel for Eval<'_> {
-    type Output = ();
+impl Directions for [&[f32]; 3] {
     #[inline(always)]
-    fn run<T: Real>(self) {
-        if let [c] = self.bsdf.components() {
-            struct One<'a, T> {
-                k: Eval<'a>,
-                weight: crate::spectrum::Rgb,
-                _t: std::marker::PhantomData<T>,
-            }
-            impl<T: Real> ModelVisitor for One<'_, T> {
-                type Output = ();
-                #[inline(always)]
-                fn visit<M: Model>(self, m: &M) {
-                    let Eval { wo, wi, mode, out: [r, g, b], .. } = self.k;
-                    chunks!(T, wo[0].len(), |i, len| {
-                        let v = m.eval::<T>(load3(wo, i, len), load3(wi, i, len), mode).tint(self.weight);
-                        store(v.0[0], r, i, len);
-                        store(v.0[1], g, i, len);
-                        store(v.0[2], b, i, len);
-                    });
-                }
-            }
-            let weight = c.weight;
-            return c.bxdf.visit(One::<T> { k: self, weight, _t: std::marker::PhantomData });
-        }
-        let Eval { bsdf, wo, wi, mode, out: [r, g, b] } = self;
-        chunks!(T, wo[0].len(), |i, len| {
-            let v = bsdf.eval::<T>(load3(wo, i, len), load3(wi, i, len), mode);
-            store(v.0[0], r, i, len);
-            store(v.0[1], g, i, len);
-            store(v.0[2], b, i, len);
-        });
+    fn count(self) -> usize {
+        self[0].len()
+    }
+    #[inline(always)]
+    fn load<T: Real>(self, i: usize, len: usize) -> (V3<T>, T::Mask) {
+        // Unit directions by the batch functions' contract.
+        (load3(self, i, len), T::Mask::splat(false))
     }
 }
 
-struct Density<'a> {
+/// Directions as rows (x, y, z), normalised on the way in.
+#[derive(Clone, Copy)]
+struct Rows<'a>(&'a [f32]);
+
+impl Directions for Rows<'_> {
+    #[inline(always)]
+    fn count(self) -> usize {
+        self.0.len() / 3
+    }
+    #[inline(always)]
+    fn load<T: Real>(self, i: usize, len: usize) -> (V3<T>, T::Mask) {
+        // Deinterleave through the stack; the loop over a whole packet compiles to shuffles.
+        let mut c = [[0.0f32; 16], [0.0f32; 16], [1.0f32; 16]];
+        for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact(3).enumerate() {
+            (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
+        }
+        let n = T::LANES.max(1);
+        let v = V3::new(T::load(&c[0][..n]), T::load(&c[1][..n]), T::load(&c[2][..n]));
+        let l2 = v.dot(v);
+        let unit = (l2 - T::one()).abs().le(T::c(8.0 * f32::EPSILON as f64));
+        let bad = !(l2.gt(T::zero()) & l2.is_finite());
+        if (unit | bad).all() {
+            return (v, bad);
+        }
+        // Rows whose square overflows f32 (finite, over 1.8e19) come out as `bad`; the caller
+        // reports the row, where the scalar check in f64 decides.
+        (V3::select(unit, v, v * l2.sqrt().recip()), bad)
+    }
+}
+
+/// Where f goes: three slices or rows of three.
+trait RgbOut {
+    fn store<T: Real>(&mut self, v: C3<T>, i: usize, len: usize);
+}
+
+impl RgbOut for [&mut [f32]; 3] {
+    #[inline(always)]
+    fn store<T: Real>(&mut self, v: C3<T>, i: usize, len: usize) {
+        store(v.0[0], self[0], i, len);
+        store(v.0[1], self[1], i, len);
+        store(v.0[2], self[2], i, len);
+    }
+}
+
+/// f as rows (r, g, b).
+struct RowsOut<'a>(&'a mut [f32]);
+
+impl RgbOut for RowsOut<'_> {
+    #[inline(always)]
+    fn store<T: Real>(&mut self, v: C3<T>, i: usize, len: usize) {
+        let mut c = [[0.0f32; 16]; 3];
+        let n = T::LANES.max(1);
+        for (j, ch) in c.iter_mut().enumerate() {
+            v.0[j].store(&mut ch[..n]);
+        }
+        for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact_mut(3).enumerate() {
+            (r[0], r[1], r[2]) = (c[0][k], c[1][k], c[2][k]);
+        }
+    }
+}
+
+struct Eval<'a, D, O> {
     bsdf: &'a Bsdf,
-    wo: [&'a [f32]; 3],
-    wi: [&'a [f32]; 3],
+    wo: D,
+    wi: D,
+    mode: TransportMode,
+    out: O,
+}
+
+impl<D: Directions, O: RgbOut> Kernel for Eval<'_, D, O> {
+    /// False when a direction was zero or not finite.
+    type Output = bool;
+    #[inline(always)]
+    fn run<T: Real>(self) -> bool {
+        if let [c] = self.bsdf.components() {
+            struct One<'a, T, D, O> {
+                k: Eval<'a, D, O>,
+                weight: crate::spectrum::Rgb,
+                _t: std::marker::PhantomData<T>,
+            }
+            impl<T: Real, D: Directions, O: RgbOut> ModelVisitor for One<'_, T, D, O> {
+                type Output = bool;
+                #[inline(always)]
+                fn visit<M: Model>(self, m: &M) -> bool {
+                    let Eval { wo, wi, mode, mut out, .. } = self.k;
+                    let mut bad = T::Mask::splat(false);
+                    chunks!(T, wo.count(), |i, len| {
+                        let ((o, bo), (w, bi)) = (wo.load::<T>(i, len), wi.load::<T>(i, len));
+                        bad = bad | bo | bi;
+                        out.store(m.eval::<T>(o, w, mode).tint(self.weight), i, len);
+                    });
+                    !bad.any()
+                }
+            }
+            let weight = c.weight;
+            return c.bxdf.visit(One::<T, D, O> { k: self, weight, _t: std::marker::PhantomData });
+        }
+        let Eval { bsdf, wo, wi, mode, mut out } = self;
+        let mut bad = T::Mask::splat(false);
+        chunks!(T, wo.count(), |i, len| {
+            let ((o, bo), (w, bi)) = (wo.load::<T>(i, len), wi.load::<T>(i, len));
+            bad = bad | bo | bi;
+            out.store(bsdf.eval::<T>(o, w, mode), i, len);
+        });
+        !bad.any()
+    }
+}
+
+struct Density<'a, D> {
+    bsdf: &'a Bsdf,
+    wo: D,
+    wi: D,
     out: &'a mut [f32],
 }
 
-impl Kernel for Density<'_> {
-    type Output = ();
+impl<D: Directions> Kernel for Density<'_, D> {
+    type Output = bool;
     #[inline(always)]
-    fn run<T: Real>(self) {
+    fn run<T: Real>(self) -> bool {
         let Density { bsdf, wo, wi, out } = self;
-        chunks!(T, wo[0].len(), |i, len| {
-            store(bsdf.density::<T>(load3(wo, i, len), load3(wi, i, len)), out, i, len);
+        let mut bad = T::Mask::splat(false);
+        chunks!(T, wo.count(), |i, len| {
+            let ((o, bo), (w, bi)) = (wo.load::<T>(i, len), wi.load::<T>(i, len));
+            bad = bad | bo | bi;
+            store(bsdf.density::<T>(o, w), out, i, len);
         });
+        !bad.any()
     }
 }
 

@@ -4,7 +4,7 @@
 //! draws the same directions and weights from the same random numbers.
 
 use brdfkit::Bsdf;
-use brdfkit::batch::{SampleOut, f_batch_at, pdf_batch_at, sample_batch_at};
+use brdfkit::batch::{SampleOut, f_batch_at, f_rows_at, pdf_batch_at, pdf_rows_at, sample_batch_at};
 use brdfkit::catalog::GALLERY;
 use brdfkit::lanes::Level;
 use brdfkit::material::MaterialDesc;
@@ -59,6 +59,73 @@ fn simd_levels() -> Vec<Level> {
 /// absolute floor at 1e-5 of the largest value of the batch (where values cancel or vanish).
 fn close(got: f32, want: f64, scale: f64) -> bool {
     got.is_finite() && (got as f64 - want).abs() <= 1e-4 * want.abs() + 1e-5 * scale + 1e-12
+}
+
+#[test]
+fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
+    let p = pairs(1021);
+    let n = p.len();
+    // Rows of three, the even ones scaled away from unit length (normalised on the way in).
+    let rows = |w: fn(&(Vec3, Vec3)) -> Vec3| -> (Vec<f32>, Vec<f32>) {
+        let unit: Vec<f32> = p.iter().flat_map(|x| w(x).to_array().map(|v| v as f32)).collect();
+        let scaled = unit
+            .chunks(3)
+            .enumerate()
+            .flat_map(|(k, r)| r.iter().map(move |v| if k % 2 == 0 { v * 3.5 } else { *v }))
+            .collect();
+        (unit, scaled)
+    };
+    let ((wo, wo_scaled), (wi, wi_scaled)) = (rows(|x| x.0), rows(|x| x.1));
+    let soa = |r: &[f32], j: usize| -> Vec<f32> { r.chunks(3).map(|c| c[j]).collect() };
+    let (ox, oy, oz) = (soa(&wo, 0), soa(&wo, 1), soa(&wo, 2));
+    let (ix, iy, iz) = (soa(&wi, 0), soa(&wi, 1), soa(&wi, 2));
+    let levels = simd_levels();
+    for (name, b) in materials() {
+        for &level in &levels {
+            let (mut r, mut g, mut bb) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+            f_batch_at(&b, level, [&ox, &oy, &oz], [&ix, &iy, &iz], TransportMode::Radiance, [&mut r, &mut g, &mut bb]);
+            let mut pdf = vec![0f32; n];
+            pdf_batch_at(&b, level, [&ox, &oy, &oz], [&ix, &iy, &iz], &mut pdf);
+            // Unit rows: exactly the structure-of-arrays results.
+            let mut out = vec![0f32; 3 * n];
+            assert!(f_rows_at(&b, level, &wo, &wi, TransportMode::Radiance, &mut out));
+            let mut pdf_rows = vec![0f32; n];
+            assert!(pdf_rows_at(&b, level, &wo, &wi, &mut pdf_rows));
+            for k in 0..n {
+                assert_eq!(&out[3 * k..3 * k + 3], &[r[k], g[k], bb[k]], "{name} {level} f row {k}");
+                assert_eq!(pdf_rows[k].to_bits(), pdf[k].to_bits(), "{name} {level} pdf row {k}");
+            }
+            // Scaled rows: the same values to f32 rounding of the normalisation.
+            assert!(f_rows_at(&b, level, &wo_scaled, &wi_scaled, TransportMode::Radiance, &mut out));
+            assert!(pdf_rows_at(&b, level, &wo_scaled, &wi_scaled, &mut pdf_rows));
+            let fscale = r.iter().chain(&g).chain(&bb).fold(0f32, |m, v| m.max(v.abs())) as f64;
+            let pscale = pdf.iter().fold(0f32, |m, v| m.max(v.abs())) as f64;
+            for k in 0..n {
+                for (c, want) in [r[k], g[k], bb[k]].into_iter().enumerate() {
+                    // The scaled direction's normalisation differs from the unit one by an ulp,
+                    // which grazing and peaked configurations amplify: 1e-3 here, 1e-4 above.
+                    let got = out[3 * k + c] as f64;
+                    assert!(
+                        (got - want as f64).abs() <= 1e-3 * (want as f64).abs() + 1e-4 * fscale,
+                        "{name} {level} scaled f row {k} channel {c}: {got} vs {want}"
+                    );
+                }
+                let got = pdf_rows[k] as f64;
+                assert!(
+                    (got - pdf[k] as f64).abs() <= 1e-3 * (pdf[k] as f64).abs() + 1e-4 * pscale,
+                    "{name} {level} scaled pdf row {k}: {got} vs {}",
+                    pdf[k]
+                );
+            }
+            // A zero or non-finite row anywhere, the tail included, is refused.
+            for (k, bad) in [(0, 0.0), (n / 2, f32::NAN), (n - 1, f32::INFINITY)] {
+                let mut w = wi.clone();
+                w[3 * k..3 * k + 3].fill(bad);
+                assert!(!f_rows_at(&b, level, &wo, &w, TransportMode::Radiance, &mut out), "{name} {level} row {k}");
+                assert!(!pdf_rows_at(&b, level, &w, &wi, &mut pdf_rows), "{name} {level} row {k}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -35,7 +35,7 @@ pub struct Args {
     seed: u64,
     /// Samples the refinement uses (a systematic subsample; 0 = every valid sample); the error
     /// is always measured on every valid sample
-    #[arg(long, default_value_t = 32768, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 32768, value_parser = max_samples, allow_negative_numbers = true)]
     max_samples: usize,
     /// Write the fitted material here instead of stdout
     #[arg(long, conflicts_with = "all_models")]
@@ -54,6 +54,14 @@ pub struct Args {
     quiet: bool,
 }
 
+/// `--max-samples`: 0 (every valid sample) or at least 64.
+fn max_samples(s: &str) -> Result<usize, String> {
+    match crate::args::parse_whole(s, 0, crate::args::UNBOUNDED) {
+        Ok(v) if v == 0 || v >= 64 => Ok(v as usize),
+        _ => Err("must be 0 (every valid sample) or a whole number of at least 64".to_string()),
+    }
+}
+
 fn check_out(p: &Path, ext: &str, what: &str) -> Result<()> {
     if p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() != Some(ext) {
         return Err(anyhow!("{what} '{}' must end in .{ext}", p.display()));
@@ -70,12 +78,6 @@ pub fn run(a: Args) -> Result<()> {
         .ok_or_else(|| anyhow!("--metric must be one of {}, got '{}'", Metric::NAMES.join(", "), a.metric))?;
     if a.csv && !a.all_models {
         return Err(anyhow!("--csv is the table format of --all-models (a single fit prints JSON with --json)"));
-    }
-    if a.starts > 1000 {
-        return Err(anyhow!("--starts must be at most 1000, got {}", a.starts));
-    }
-    if a.max_samples != 0 && a.max_samples < 64 {
-        return Err(anyhow!("--max-samples must be 0 (all) or at least 64, got {}", a.max_samples));
     }
     let opts =
         FitOptions { metric, random_starts: a.starts, seed: a.seed, fit_samples: a.max_samples, ..Default::default() };

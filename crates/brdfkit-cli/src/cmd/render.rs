@@ -55,8 +55,9 @@ pub struct LightArgs {
 /// Output options shared by the image commands.
 #[derive(clap::Args, Clone, Debug)]
 pub struct OutputArgs {
-    /// Exposure in stops for PNG output (multiplies radiance by 2^EV); by default chosen from the
-    /// environment map's mean radiance (0 under the studio and lights)
+    /// Exposure in stops for PNG output (multiplies the values by 2^EV); by default render,
+    /// sweep and gallery choose it from the environment map's mean radiance (0 under the studio
+    /// and lights), and slice puts the 99.9th percentile of f at the top of its colour bar
     #[arg(long, value_parser = crate::args::real(-64.0, 64.0), allow_negative_numbers = true)]
     pub exposure: Option<f64>,
     /// Tone mapping for PNG output: clamp (default), reinhard or aces

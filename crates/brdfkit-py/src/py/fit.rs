@@ -1,14 +1,17 @@
-//! `brdfkit.fit`: `brdfkit fit DATA --model TEMPLATE` (brdfkit-fit).
+//! `brdfkit.fit` and `brdfkit.fit_all`: `brdfkit fit DATA --model TEMPLATE [--report F.png]` and
+//! `brdfkit fit DATA --all-models` (brdfkit-fit).
 
 use super::material::Material;
 use super::measured::MerlTable;
 use super::{json_to_py, py_to_json, value_error};
 use brdfkit_fit::data::Data;
 use brdfkit_fit::metric::Metric;
+use brdfkit_fit::rank::{self, Row};
 use brdfkit_fit::{FitOptions, Template};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use std::path::PathBuf;
 
 /// Data as `brdfkit fit` reads its DATA argument.
 fn data_of(obj: &Bound<'_, PyAny>) -> PyResult<Data> {
@@ -48,9 +51,12 @@ fn data_of(obj: &Bound<'_, PyAny>) -> PyResult<Data> {
 /// --templates`) or a description (dict or JSON) with the numbers to fit written "?" or
 /// {"fit": [lo, hi]}. metric: "ngan", "log", "relative" or "cube-root"; starts: random starts
 /// besides the deterministic spread; max_samples: the refinement's subsample (0: all).
-/// Returns (Material, report): the fitted material and the report `--json` prints.
+/// report: a .png path for the report picture (renders, slices and lobes of the data and the
+/// fit, as `--report`). Returns (Material, report): the fitted material and the report `--json`
+/// prints.
 #[pyfunction]
-#[pyo3(signature = (data, template, metric = "ngan", starts = 2, seed = 0, max_samples = 32768))]
+#[pyo3(signature = (data, template, metric = "ngan", starts = 2, seed = 0, max_samples = 32768, report = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
     data: &Bound<'py, PyAny>,
@@ -59,15 +65,13 @@ pub fn fit<'py>(
     starts: usize,
     seed: u64,
     max_samples: usize,
+    report: Option<PathBuf>,
 ) -> PyResult<(Material, Bound<'py, PyAny>)> {
-    let metric = Metric::from_name(metric).ok_or_else(|| {
-        PyValueError::new_err(format!("metric must be one of {}, got '{metric}'", Metric::NAMES.join(", ")))
-    })?;
-    if starts > 1000 {
-        return Err(PyValueError::new_err(format!("starts must be at most 1000, got {starts}")));
-    }
-    if max_samples != 0 && max_samples < 64 {
-        return Err(PyValueError::new_err(format!("max_samples must be 0 (all) or at least 64, got {max_samples}")));
+    let opts = options(metric, starts, seed, max_samples)?;
+    if let Some(p) = &report
+        && p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() != Some("png")
+    {
+        return Err(PyValueError::new_err(format!("report '{}' must end in .png", p.display())));
     }
     let template = if let Ok(s) = template.cast::<PyString>() {
         s.extract::<String>()?
@@ -78,8 +82,89 @@ pub fn fit<'py>(
     };
     let template = Template::load(&template).map_err(value_error)?;
     let data = data_of(data)?;
-    let opts = FitOptions { metric, random_starts: starts, seed, fit_samples: max_samples, ..Default::default() };
     let result = py.detach(|| brdfkit_fit::fit(&data, &template, &opts)).map_err(value_error)?;
+    if let Some(p) = &report {
+        py.detach(|| brdfkit_fit::report::write_report(&data, &result, p, None)).map_err(value_error)?;
+    }
     let material = Material::from_any(PyString::new(py, &result.material.to_string()).as_any())?;
     Ok((material, json_to_py(py, &result.to_json())?))
+}
+
+/// The fitter's options from the arguments `fit` and `fit_all` share.
+fn options(metric: &str, starts: usize, seed: u64, max_samples: usize) -> PyResult<FitOptions> {
+    let metric = Metric::from_name(metric).ok_or_else(|| {
+        PyValueError::new_err(format!("metric must be one of {}, got '{metric}'", Metric::NAMES.join(", ")))
+    })?;
+    if starts > 1000 {
+        return Err(PyValueError::new_err(format!("starts must be at most 1000, got {starts}")));
+    }
+    if max_samples != 0 && max_samples < 64 {
+        return Err(PyValueError::new_err(format!("max_samples must be 0 (all) or at least 64, got {max_samples}")));
+    }
+    Ok(FitOptions { metric, random_starts: starts, seed, fit_samples: max_samples, ..Default::default() })
+}
+
+/// Fit every built-in template to the data and rank them by error, as `brdfkit fit DATA
+/// --all-models`. data as for `fit`, or a folder of data files (each file ranked on its own;
+/// a file that cannot be read is a row with its error). Returns a list of dicts sorted by
+/// error within each data file: "data", "model", and either "error", "material" (a
+/// Material) and "report" (what `fit` returns as its report), or "failure" (the message).
+#[pyfunction]
+#[pyo3(signature = (data, metric = "ngan", starts = 2, seed = 0, max_samples = 32768))]
+pub fn fit_all<'py>(
+    py: Python<'py>,
+    data: &Bound<'py, PyAny>,
+    metric: &str,
+    starts: usize,
+    seed: u64,
+    max_samples: usize,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let opts = options(metric, starts, seed, max_samples)?;
+    let folder: Option<PathBuf> = data.extract::<PathBuf>().ok().filter(|p| p.is_dir());
+    let mut rows: Vec<Row> = Vec::new();
+    match folder {
+        Some(dir) => {
+            let files = rank::data_files(&dir).map_err(value_error)?;
+            for f in files {
+                let name = f.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                let label = f.display().to_string();
+                match Data::load(&label) {
+                    Ok(d) => {
+                        let mut r = py.detach(|| rank::rank(&d, &opts, &|_| {}));
+                        r.iter_mut().for_each(|row| row.data = name.clone());
+                        rows.extend(r);
+                    }
+                    Err(e) => rows.push(Row { data: label, model: "-".into(), result: Err(e) }),
+                }
+            }
+        }
+        None => {
+            let d = data_of(data)?;
+            let mut r = py.detach(|| rank::rank(&d, &opts, &|_| {}));
+            let name = data
+                .extract::<PathBuf>()
+                .ok()
+                .filter(|p| p.is_file())
+                .and_then(|p| p.file_name().map(|s| s.to_string_lossy().into_owned()))
+                .unwrap_or_else(|| "data".into());
+            r.iter_mut().for_each(|row| row.data = name.clone());
+            rows.extend(r);
+        }
+    }
+    rows.into_iter()
+        .map(|row| {
+            let d = PyDict::new(py);
+            d.set_item("data", &row.data)?;
+            d.set_item("model", &row.model)?;
+            match &row.result {
+                Ok(r) => {
+                    d.set_item("error", r.error)?;
+                    d.set_item("material", Material::from_any(PyString::new(py, &r.material.to_string()).as_any())?)?;
+                    d.set_item("report", json_to_py(py, &r.to_json())?)?;
+                }
+                Err(e) => d.set_item("failure", e.to_string())?,
+            }
+            Ok(d.into_any())
+        })
+        .collect()
 }

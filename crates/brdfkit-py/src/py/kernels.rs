@@ -1,9 +1,12 @@
-//! The loops behind `eval`, `pdf` and `sample`: chunks of pairs on all cores (rayon), gathered
-//! from the numpy rows into structure-of-arrays buffers that stay in cache, evaluated by the
-//! batch path (float32) or the f64 path (float64), and scattered into the output rows.
+//! The loops behind `eval`, `pdf` and `sample`: chunks of pairs on all cores (rayon). Contiguous
+//! float32 rows go to the batch path's row entry points in place; other float32 inputs
+//! (strided, broadcast) are gathered into structure-of-arrays buffers that stay in cache,
+//! evaluated by the batch path and scattered into the output rows; float64 inputs take the f64
+//! path.
 
 use super::arrays::{Src, direction_problem};
-use brdfkit::batch::{f_batch, pdf_batch};
+use brdfkit::batch::{f_batch, f_rows_at, pdf_batch, pdf_rows_at};
+use brdfkit::lanes::Level;
 use brdfkit::{Bsdf, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -146,45 +149,60 @@ fn split<const K: usize>(buf: &mut [f32], m: usize) -> [&mut [f32]; K] {
 /// f for the pairs of `out` (3 numbers a pair) through the float32 batch path; false when a
 /// direction is not finite or zero.
 pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f32]) -> bool {
-    out.par_chunks_mut(3 * CHUNK)
-        .enumerate()
-        .try_for_each_init(
-            || vec![0f32; 9 * CHUNK],
-            |buf, (c, o)| {
-                let (lo, m) = (c * CHUNK, o.len() / 3);
-                let [ox, oy, oz, ix, iy, iz, r, g, b] = split::<9>(buf, m);
-                if !gather_unit(wo, lo, [&mut *ox, &mut *oy, &mut *oz])
-                    || !gather_unit(wi, lo, [&mut *ix, &mut *iy, &mut *iz])
-                {
-                    return None;
-                }
-                f_batch(bsdf, [&*ox, &*oy, &*oz], [&*ix, &*iy, &*iz], mode, [&mut *r, &mut *g, &mut *b]);
-                scatter_rows(o, r, g, b);
-                Some(())
-            },
-        )
-        .is_some()
+    let rows = rows_of(wo, wi);
+    let level = Level::active();
+    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
+        let lo = c * CHUNK;
+        let m = o.len() / 3;
+        // Contiguous rows: the batch path reads and writes them in place, so that the loads
+        // overlap the arithmetic (a gather into buffers first would not). A chunk it refuses
+        // (a zero or non-finite row, or one whose square overflows f32) takes the checked
+        // gather, which normalises large rows in f64 and finds the bad ones.
+        if let Some((a, b)) = rows
+            && f_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o)
+        {
+            return Some(());
+        }
+        buf.resize(9 * CHUNK, 0.0);
+        let [ox, oy, oz, ix, iy, iz, r, g, b] = split::<9>(buf, m);
+        if !gather_unit(wo, lo, [&mut *ox, &mut *oy, &mut *oz]) || !gather_unit(wi, lo, [&mut *ix, &mut *iy, &mut *iz])
+        {
+            return None;
+        }
+        f_batch(bsdf, [&*ox, &*oy, &*oz], [&*ix, &*iy, &*iz], mode, [&mut *r, &mut *g, &mut *b]);
+        scatter_rows(o, r, g, b);
+        Some(())
+    };
+    // The gather's buffers are allocated once a thread, and only where a chunk needs them.
+    out.par_chunks_mut(3 * CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
 }
 
-/// The pdf for the pairs of `out` through the float32 batch path.
+/// The pdf for the pairs of `out` through the float32 batch path, as `eval32`.
 pub fn pdf32(bsdf: &Bsdf, wo: &Src, wi: &Src, out: &mut [f32]) -> bool {
-    out.par_chunks_mut(CHUNK)
-        .enumerate()
-        .try_for_each_init(
-            || vec![0f32; 6 * CHUNK],
-            |buf, (c, o)| {
-                let (lo, m) = (c * CHUNK, o.len());
-                let [ox, oy, oz, ix, iy, iz] = split::<6>(buf, m);
-                if !gather_unit(wo, lo, [&mut *ox, &mut *oy, &mut *oz])
-                    || !gather_unit(wi, lo, [&mut *ix, &mut *iy, &mut *iz])
-                {
-                    return None;
-                }
-                pdf_batch(bsdf, [&*ox, &*oy, &*oz], [&*ix, &*iy, &*iz], o);
-                Some(())
-            },
-        )
-        .is_some()
+    let rows = rows_of(wo, wi);
+    let level = Level::active();
+    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
+        let (lo, m) = (c * CHUNK, o.len());
+        if let Some((a, b)) = rows
+            && pdf_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], o)
+        {
+            return Some(());
+        }
+        buf.resize(6 * CHUNK, 0.0);
+        let [ox, oy, oz, ix, iy, iz] = split::<6>(buf, m);
+        if !gather_unit(wo, lo, [&mut *ox, &mut *oy, &mut *oz]) || !gather_unit(wi, lo, [&mut *ix, &mut *iy, &mut *iz])
+        {
+            return None;
+        }
+        pdf_batch(bsdf, [&*ox, &*oy, &*oz], [&*ix, &*iy, &*iz], o);
+        Some(())
+    };
+    out.par_chunks_mut(CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
+}
+
+/// Both inputs as contiguous float32 rows, when they are (no broadcast, no strides).
+fn rows_of<'a>(wo: &'a Src, wi: &'a Src) -> Option<(&'a [f32], &'a [f32])> {
+    Some((wo.f32_slice()?, wi.f32_slice()?))
 }
 
 fn dir64(src: &Src, k: usize) -> Option<Vec3> {

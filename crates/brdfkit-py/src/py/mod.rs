@@ -40,6 +40,7 @@ fn _brdfkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<material::Material>()?;
     m.add_class::<measured::MerlTable>()?;
     m.add_class::<db::DbModel>()?;
+    m.add_class::<db::Traits>()?;
     m.add_function(wrap_pyfunction!(material::models, m)?)?;
     m.add_function(wrap_pyfunction!(material::gallery, m)?)?;
     m.add_function(wrap_pyfunction!(material::flag_names, m)?)?;
@@ -47,6 +48,7 @@ fn _brdfkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measured::read_exr, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::fit_all, m)?)?;
     m.add_function(wrap_pyfunction!(db::build, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     use brdfkit::BxdfFlags as F;

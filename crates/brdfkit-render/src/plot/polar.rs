@@ -9,6 +9,9 @@ use std::f64::consts::PI;
 
 /// Height of the title row.
 const TITLE_H: f64 = 22.0;
+/// The least gap between a ring value and another label, in pixels: a character's advance.
+const RING_LABEL_GAP: f64 = crate::font::ADVANCE as f64;
+
 /// Room between the title and the outer ring, for the angle label at 0 degrees.
 const TOP: f64 = 20.0;
 /// Room below the horizon line of a half disc, for the ring values.
@@ -246,7 +249,10 @@ impl PolarPanel<'_> {
             canvas.polyline(pts, GRID, 1.0, false);
             let label = fmt_value(v);
             let b = Placer::text_box(cx + r, cy + 6.0, &label, 1, Anchor::Middle);
-            if label_rings && !frame.placed.collides(b, 2.0) {
+            // Apart from the labels on its line by at least a character's advance, so that two
+            // values never read as one (2 pixels above and below, as for every label).
+            let wide = [b[0] - RING_LABEL_GAP + 2.0, b[1], b[2] + RING_LABEL_GAP - 2.0, b[3]];
+            if label_rings && !frame.placed.collides(wide, 2.0) {
                 frame.placed.add(b);
                 canvas.text(cx + r, cy + 6.0, &label, 1, [110, 110, 110], Anchor::Middle);
             }
@@ -356,6 +362,15 @@ mod tests {
             for q in &b[i + 1..] {
                 let overlap = p[0] < q[2] && q[0] < p[2] && p[1] < q[3] && q[1] < p[3];
                 assert!(!overlap, "labels {p:?} and {q:?} overlap");
+            }
+        }
+        // Ring values on one line keep a character's advance between them (closer, "0.002" and
+        // "0.02" read as "0.0020.02").
+        let on_line: Vec<&[f64; 4]> = b.iter().filter(|p| (p[1] - b.last().unwrap()[1]).abs() < 0.5).collect();
+        for (i, p) in on_line.iter().enumerate() {
+            for q in &on_line[i + 1..] {
+                let gap = (q[0] - p[2]).max(p[0] - q[2]);
+                assert!(gap >= RING_LABEL_GAP, "ring values {p:?} and {q:?} only {gap} apart");
             }
         }
         let rings = c.to_svg().matches(r##"fill="#6E6E6E""##).count();

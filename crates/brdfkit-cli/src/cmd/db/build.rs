@@ -20,10 +20,10 @@ pub struct Args {
     #[arg(long, default_value = "nielsen")]
     mapping: String,
     /// Components kept (at most the number of tables less one)
-    #[arg(long, default_value_t = 45, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 45, value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: usize,
     /// Also learn a nonlinear embedding of D dimensions (charting) with its decoder
-    #[arg(long, value_name = "D", value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, value_name = "D", value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     embed: Option<usize>,
     /// Leave these materials out (comma-separated names), e.g. to hold one out for testing
     #[arg(long, value_delimiter = ',')]
@@ -33,9 +33,6 @@ pub struct Args {
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let mapping = Mapping::from_name(&a.mapping)
         .ok_or_else(|| anyhow!("--mapping '{}': must be one of {}", a.mapping, Mapping::NAMES.join(", ")))?;
-    if a.components == 0 {
-        return Err(anyhow!("--components must be at least 1"));
-    }
     super::check_out_dir(&a.out)?;
     let src = Source::open(&a.source, &a.exclude).map_err(|e| anyhow!("{e}"))?;
     let opts = BuildOptions { mapping, components: a.components, embed: a.embed.map(EmbedOptions::new) };

@@ -26,14 +26,8 @@ pub fn run(a: Args) -> Result<()> {
     let set = load_traits(&a.traits, &model)?;
     let table = super::read_table(&a.table)?;
     let rho = model.values_of_table(&table, &a.table).map_err(|e| anyhow!("{e}"))?;
-    let mut c = model.project_mapped(&model.map(&rho), model.k);
-    c.resize(model.rank(), 0.0);
     let mut w = common::stdout();
-    for t in &set.traits {
-        if t.untrained.is_some() {
-            continue;
-        }
-        let s = set.score(t, &c);
+    for (t, s) in set.classify(&model, &rho) {
         writeln!(w, "{} {:.6} {}", t.name, s, if s >= 0.0 { "yes" } else { "no" })?;
     }
     common::flush(w)

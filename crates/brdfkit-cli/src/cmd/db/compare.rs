@@ -4,7 +4,7 @@
 use super::with_progress;
 use crate::common;
 use anyhow::{Result, anyhow};
-use brdfkit_datadriven::embed::{leave_one_out, random_validity};
+use brdfkit_datadriven::embed::{check_dims, leave_one_out, random_validity};
 use std::io::Write;
 
 #[derive(clap::Args)]
@@ -12,10 +12,10 @@ pub struct Args {
     #[arg(long)]
     model: String,
     /// Dimensions compared
-    #[arg(long, value_delimiter = ',', default_value = "5,10,15", value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', default_value = "5,10,15", value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     dims: Vec<usize>,
     /// Random points drawn from each space for the validity check (0: skip it)
-    #[arg(long, default_value_t = 100, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 100, value_parser = crate::args::whole(0, 100_000), allow_negative_numbers = true)]
     random: usize,
     #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
@@ -26,19 +26,7 @@ pub struct Args {
 
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    let max = model.k.min(model.n().saturating_sub(3));
-    for &d in &a.dims {
-        if d == 0 || d > max {
-            return Err(anyhow!(
-                "--dims: {d} must be in [1, {max}] for this model ({} materials, {} components)",
-                model.n(),
-                model.k
-            ));
-        }
-    }
-    if a.random > 100_000 {
-        return Err(anyhow!("--random must be at most 100000"));
-    }
+    check_dims(&model, &a.dims).map_err(|e| anyhow!("--dims: {e}"))?;
     let coords = model.coordinate_matrix(model.rank());
     let loo = with_progress(quiet, |p| leave_one_out(&coords, model.k, &a.dims, model.columns(), p));
     let validity = if a.random > 0 {

@@ -14,13 +14,13 @@ pub struct Args {
     #[arg(long, value_parser = crate::args::whole(1, 100_000), allow_negative_numbers = true)]
     n: usize,
     /// Components the measurements must determine (default: all the model keeps)
-    #[arg(long, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: Option<usize>,
     /// Regularisation, as in `db reconstruct --samples`
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     lambda: f64,
     /// Candidate bins searched (pseudo-random, seeded)
-    #[arg(long, default_value_t = 4000, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 4000, value_parser = crate::args::whole(1, 1_000_000), allow_negative_numbers = true)]
     candidates: usize,
     #[arg(long, default_value_t = 0, value_parser = crate::args::whole_u64(0, u64::MAX), allow_negative_numbers = true)]
     seed: u64,
@@ -32,14 +32,11 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
     let k = super::components(&model, a.components)?;
-    if a.n == 0 || a.n > 100_000 {
-        return Err(anyhow!("--n must be in [1, 100000], got {}", a.n));
-    }
     if !(a.lambda > 0.0 && a.lambda.is_finite()) {
         return Err(anyhow!("--lambda must be a positive number, got {}", a.lambda));
     }
-    if a.candidates < a.n || a.candidates > 1_000_000 {
-        return Err(anyhow!("--candidates must be in [--n, 1000000], got {}", a.candidates));
+    if a.candidates < a.n {
+        return Err(anyhow!("--candidates must be at least --n ({}), got {}", a.n, a.candidates));
     }
     super::check_out_dir(&a.out)?;
     let bins = sparse::choose_bins(&model, a.n, k, a.lambda, a.candidates, a.seed);

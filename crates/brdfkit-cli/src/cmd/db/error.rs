@@ -2,7 +2,7 @@
 
 use crate::common;
 use anyhow::{Result, anyhow};
-use brdfkit_datadriven::metrics::{BinGeometry, Errors, errors};
+use brdfkit_datadriven::metrics::{Errors, errors_by_components};
 use brdfkit_render::plot::{Curve, PALETTE, XyPlot};
 use std::io::Write;
 use std::path::PathBuf;
@@ -32,24 +32,11 @@ pub fn run(a: Args) -> Result<()> {
             return Err(anyhow!("--plot '{}' must end in .png or .svg", p.display()));
         }
     }
-    let geo = BinGeometry::of(&model.bins);
     let mut all: Vec<(String, Vec<Errors>)> = Vec::new();
     for t in &a.tables {
         let table = super::read_table(t)?;
         let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
-        let x = model.map(&rho);
-        let c = model.project_mapped(&x, model.k);
-        let errs: Vec<Errors> = (0..=model.k)
-            .map(|k| {
-                let xr = model.reconstruct_mapped(&c[..k]);
-                let mut rr = model.unmap(&xr);
-                for v in &mut rr {
-                    *v = v.max(0.0);
-                }
-                errors(&geo, &rho, &rr, &x, &xr)
-            })
-            .collect();
-        all.push((t.clone(), errs));
+        all.push((t.clone(), errors_by_components(&model, &rho)));
     }
     let mut w = common::stdout();
     if a.json {

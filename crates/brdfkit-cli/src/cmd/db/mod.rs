@@ -107,7 +107,6 @@ pub fn check_out_dir(out: &Path) -> Result<()> {
 pub fn components(model: &Model, k: Option<usize>) -> Result<usize> {
     match k {
         None => Ok(model.k),
-        Some(0) => Err(anyhow!("--components must be at least 1")),
         Some(k) if k > model.k => {
             Err(anyhow!("--components {k}: the model keeps {} components (rebuild with more)", model.k))
         }

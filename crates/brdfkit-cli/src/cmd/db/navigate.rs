@@ -24,7 +24,7 @@ pub struct Args {
     /// How far, in units of the trait's SVM decision value (negative: less of the trait)
     #[arg(long, allow_hyphen_values = true)]
     amount: f64,
-    #[arg(long, default_value_t = 1, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1, value_parser = crate::args::whole(1, 1000), allow_negative_numbers = true)]
     steps: usize,
     /// With one step a .binary table; with several, a folder for step-1.binary, step-2.binary, ...
     #[arg(long)]
@@ -33,10 +33,10 @@ pub struct Args {
     #[arg(long)]
     sweep: Option<PathBuf>,
     /// Size of each sphere's cell in the sweep, pixels
-    #[arg(long, default_value_t = 160, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 160, value_parser = crate::args::whole(16, 1024), allow_negative_numbers = true)]
     cell: usize,
     /// Samples per pixel of the sweep
-    #[arg(long, default_value_t = 32, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 32, value_parser = crate::args::whole(1, 1 << 16), allow_negative_numbers = true)]
     spp: usize,
     /// Project every step through the model's embedding (its encoder and decoder) onto the
     /// data's manifold; off by default, since the charting decoder of the 100 merl-fits
@@ -56,9 +56,6 @@ pub fn run(a: Args) -> Result<()> {
         super::check_out_dir(s)?;
         if s.extension().and_then(|e| e.to_str()) != Some("png") {
             return Err(anyhow!("--sweep '{}' must end in .png", s.display()));
-        }
-        if !(16..=1024).contains(&a.cell) {
-            return Err(anyhow!("--cell must be in [16, 1024], got {}", a.cell));
         }
     }
     if a.steps == 1 {

@@ -11,7 +11,7 @@ pub struct Args {
     #[arg(long)]
     model: String,
     /// Coordinates on the first K components (default: all the model keeps)
-    #[arg(long, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: Option<usize>,
     /// Print the coordinates in the nonlinear embedding instead (the model needs one)
     #[arg(long)]

@@ -22,7 +22,7 @@ pub struct Args {
     #[arg(long, conflicts_with = "table")]
     samples: Option<String>,
     /// Components used (default: all the model keeps)
-    #[arg(long, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: Option<usize>,
     /// With --coords: the coordinates are in the nonlinear embedding
     #[arg(long)]

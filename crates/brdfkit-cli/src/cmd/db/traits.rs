@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// The SVMs' features: the first K coordinates
-    #[arg(long, default_value_t = 5, value_parser = crate::args::whole(0, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 5, value_parser = crate::args::whole(1, crate::args::UNBOUNDED as usize), allow_negative_numbers = true)]
     components: usize,
     /// The SVMs' C (soft margin)
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
