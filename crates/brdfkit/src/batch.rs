@@ -51,8 +51,8 @@ pub fn pdf_batch_at(bsdf: &Bsdf, level: Level, wo: [&[f32]; 3], wi: [&[f32]; 3],
 /// `f_batch_at` for directions held as rows of three numbers (x, y, z: numpy's (N, 3) arrays,
 /// most renderers' vectors), read and written in place. Rows unit to within 8 ulp of 1 in
 /// |v|^2 are taken as they are and others are normalised. Returns false, with `out` unspecified,
-/// when a row is zero or not finite. Panics unless `wo`, `wi` and `out` hold the same number
-/// of rows (three numbers each).
+/// when a row is zero, not finite, or so long that its square overflows f32. Panics unless
+/// `wo`, `wi` and `out` hold the same number of rows (three numbers each).
 pub fn f_rows_at(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], mode: TransportMode, out: &mut [f32]) -> bool {
     assert!(
         wo.len() % 3 == 0 && wi.len() == wo.len() && out.len() == wo.len(),
@@ -234,7 +234,7 @@ impl Directions for Rows<'_> {
     }
     #[inline(always)]
     fn load<T: Real>(self, i: usize, len: usize) -> (V3<T>, T::Mask) {
-        // Deinterleave through the stack; the loop over a whole packet compiles to shuffles.
+        // Deinterleave through the stack.
         let mut c = [[0.0f32; 16], [0.0f32; 16], [1.0f32; 16]];
         for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact(3).enumerate() {
             (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
@@ -247,8 +247,8 @@ impl Directions for Rows<'_> {
         if (unit | bad).all() {
             return (v, bad);
         }
-        // Rows whose square overflows f32 (finite, over 1.8e19) come out as `bad`; the caller
-        // reports the row, where the scalar check in f64 decides.
+        // A row whose square overflows f32 (finite, over about 1.8e19) counts as bad too: the
+        // caller decides on such rows with a check in f64.
         (V3::select(unit, v, v * l2.sqrt().recip()), bad)
     }
 }
