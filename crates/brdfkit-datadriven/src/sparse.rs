@@ -263,6 +263,25 @@ pub fn choose_bins(model: &Model, count: usize, k: usize, lambda: f64, candidate
     out
 }
 
+/// Measurement directions for the first `k` components (`brdfkit db directions`).
+pub struct Proposal {
+    /// The chosen bins' centre directions (wi, wo).
+    pub directions: Vec<(Vec3, Vec3)>,
+    /// The condition number of the chosen design.
+    pub condition: f64,
+    /// The condition number of as many bins drawn at random, for comparison.
+    pub random_condition: f64,
+}
+
+/// `count` measurement directions chosen by `choose_bins`, with the design's condition number
+/// and that of as many random bins (seeded with `seed + 1`).
+pub fn propose(model: &Model, count: usize, k: usize, lambda: f64, candidates: usize, seed: u64) -> Proposal {
+    let bins = choose_bins(model, count, k, lambda, candidates, seed);
+    let condition = design_condition(model, &bins, k, lambda);
+    let random_condition = design_condition(model, &random_bins(model, bins.len(), seed.wrapping_add(1)), k, lambda);
+    Proposal { directions: bins.iter().map(|&b| bin_directions(b)).collect(), condition, random_condition }
+}
+
 /// The centre directions (wi, wo) of a bin.
 pub fn bin_directions(bin: u32) -> (Vec3, Vec3) {
     let (th, td, pd) = Bin::from_index(bin as usize).centre();

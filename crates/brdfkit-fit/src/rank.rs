@@ -38,6 +38,37 @@ pub fn rank(data: &Data, opts: &FitOptions, progress: &dyn Fn(&str)) -> Vec<Row>
     rows
 }
 
+/// `rank` over the data at `path` (`brdfkit fit PATH --all-models`): a data file, or a folder
+/// whose data files are ranked one after another, each row's `data` the file's name. In a
+/// folder a file that cannot be read is a row with its error; a single file that cannot be read
+/// is the error. `progress(message, templates_done)` reports what is being fitted and how many
+/// of the `files x templates` fits are done since the last call.
+pub fn rank_path(path: &Path, opts: &FitOptions, progress: &dyn Fn(&str, u64)) -> Result<Vec<Row>, FitError> {
+    let folder = path.is_dir();
+    let files = if folder { data_files(path)? } else { vec![path.to_path_buf()] };
+    let mut rows = Vec::new();
+    for f in &files {
+        let label = f.display().to_string();
+        progress(&format!("loading {label}"), 0);
+        let data = match Data::load(&label) {
+            Ok(d) => d,
+            Err(e) if folder => {
+                progress(&label, BUILTIN.len() as u64);
+                rows.push(Row { data: label, model: "-".into(), result: Err(e) });
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        let name = f.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or(label);
+        let mut r = rank(&data, opts, &|m| progress(&format!("{name}: {m}"), 1));
+        for row in &mut r {
+            row.data = name.clone();
+        }
+        rows.extend(r);
+    }
+    Ok(rows)
+}
+
 /// The data files of a folder (`.binary`, `.brdf`, `.csv`, `.json`, `.toml`), sorted by name.
 pub fn data_files(dir: &Path) -> Result<Vec<PathBuf>, FitError> {
     let rd = std::fs::read_dir(dir).map_err(|e| {

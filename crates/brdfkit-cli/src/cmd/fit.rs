@@ -135,37 +135,13 @@ pub fn run(a: Args) -> Result<()> {
 fn all_models(a: &Args, opts: &FitOptions) -> Result<()> {
     let path = Path::new(&a.data);
     let folder = path.is_dir();
-    let files: Vec<String> = if folder {
-        rank::data_files(path).map_err(|e| anyhow!("{e}"))?.into_iter().map(|p| p.display().to_string()).collect()
-    } else {
-        vec![a.data.clone()]
-    };
-    let n_models = brdfkit_fit::template::BUILTIN.len();
-    let pb = common::progress((files.len() * n_models) as u64, a.quiet, "fit");
-    let mut rows: Vec<Row> = Vec::new();
-    for f in &files {
-        pb.set_message(format!("loading {f}"));
-        let data = match Data::load(f) {
-            Ok(d) => d,
-            // One bad file of a folder is a row of the table; a single bad file is an error.
-            Err(e) if folder => {
-                pb.inc(n_models as u64);
-                rows.push(Row { data: f.clone(), model: "-".into(), result: Err(e) });
-                continue;
-            }
-            Err(e) => return Err(anyhow!("{e}")),
-        };
-        let name = Path::new(f).file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or(f.clone());
-        pb.set_message(name.clone());
-        let mut r = rank::rank(&data, opts, &|m| {
-            pb.set_message(format!("{name}: {m}"));
-            pb.inc(1);
-        });
-        for row in &mut r {
-            row.data = name.clone();
-        }
-        rows.extend(r);
-    }
+    let files = if folder { rank::data_files(path).map_err(|e| anyhow!("{e}"))?.len() } else { 1 };
+    let pb = common::progress((files * brdfkit_fit::template::BUILTIN.len()) as u64, a.quiet, "fit");
+    let rows: Vec<Row> = rank::rank_path(path, opts, &|message, done| {
+        pb.set_message(message.to_string());
+        pb.inc(done);
+    })
+    .map_err(|e| anyhow!("{e}"))?;
     pb.finish_and_clear();
     let mut w = common::stdout();
     if a.csv {

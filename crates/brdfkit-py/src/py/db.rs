@@ -195,20 +195,14 @@ impl DbModel {
             return Err(PyValueError::new_err(format!("candidates must be in [n, 1000000], got {candidates}")));
         }
         let model = &self.model;
-        let (bins, chosen, random) = py.detach(|| {
-            let bins = sparse::choose_bins(model, n, k, lambda_, candidates, seed);
-            let chosen = sparse::design_condition(model, &bins, k, lambda_);
-            let random = sparse::design_condition(model, &sparse::random_bins(model, bins.len(), seed + 1), k, lambda_);
-            (bins, chosen, random)
-        });
-        let mut d = Array2::<f64>::zeros((bins.len(), 6));
-        for (r, &b) in bins.iter().enumerate() {
-            let (wi, wo) = sparse::bin_directions(b);
+        let p = py.detach(|| sparse::propose(model, n, k, lambda_, candidates, seed));
+        let mut d = Array2::<f64>::zeros((p.directions.len(), 6));
+        for (r, (wi, wo)) in p.directions.iter().enumerate() {
             for (c, v) in [wi.x, wi.y, wi.z, wo.x, wo.y, wo.z].into_iter().enumerate() {
                 d[(r, c)] = v;
             }
         }
-        py.import("brdfkit._types")?.getattr("Directions")?.call1((d.into_pyarray(py), chosen, random))
+        py.import("brdfkit._types")?.getattr("Directions")?.call1((d.into_pyarray(py), p.condition, p.random_condition))
     }
 
     /// The nonlinear embedding against PCA (`brdfkit db compare --json`): leave-one-out over

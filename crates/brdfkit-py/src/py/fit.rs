@@ -120,37 +120,17 @@ pub fn fit_all<'py>(
     max_samples: usize,
 ) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let opts = options(metric, starts, seed, max_samples)?;
-    let folder: Option<PathBuf> = data.extract::<PathBuf>().ok().filter(|p| p.is_dir());
-    let mut rows: Vec<Row> = Vec::new();
-    match folder {
-        Some(dir) => {
-            let files = rank::data_files(&dir).map_err(value_error)?;
-            for f in files {
-                let name = f.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                let label = f.display().to_string();
-                match Data::load(&label) {
-                    Ok(d) => {
-                        let mut r = py.detach(|| rank::rank(&d, &opts, &|_| {}));
-                        r.iter_mut().for_each(|row| row.data = name.clone());
-                        rows.extend(r);
-                    }
-                    Err(e) => rows.push(Row { data: label, model: "-".into(), result: Err(e) }),
-                }
-            }
-        }
+    // A path is ranked as the command ranks it (a folder file by file); other data (a
+    // description, a Material, a MerlTable) as one data set.
+    let rows: Vec<Row> = match data.extract::<PathBuf>().ok().filter(|p| p.exists()) {
+        Some(path) => py.detach(|| rank::rank_path(&path, &opts, &|_, _| {})).map_err(value_error)?,
         None => {
             let d = data_of(data)?;
             let mut r = py.detach(|| rank::rank(&d, &opts, &|_| {}));
-            let name = data
-                .extract::<PathBuf>()
-                .ok()
-                .filter(|p| p.is_file())
-                .and_then(|p| p.file_name().map(|s| s.to_string_lossy().into_owned()))
-                .unwrap_or_else(|| "data".into());
-            r.iter_mut().for_each(|row| row.data = name.clone());
-            rows.extend(r);
+            r.iter_mut().for_each(|row| row.data = "data".into());
+            r
         }
-    }
+    };
     rows.into_iter()
         .map(|row| {
             let d = PyDict::new(py);

@@ -39,19 +39,16 @@ pub fn run(a: Args) -> Result<()> {
         return Err(anyhow!("--candidates must be at least --n ({}), got {}", a.n, a.candidates));
     }
     super::check_out_dir(&a.out)?;
-    let bins = sparse::choose_bins(&model, a.n, k, a.lambda, a.candidates, a.seed);
+    let p = sparse::propose(&model, a.n, k, a.lambda, a.candidates, a.seed);
     let mut text = String::from(
         "# wi_x,wi_y,wi_z,wo_x,wo_y,wo_z: measurement directions (bin centres) from brdfkit db directions\n",
     );
-    for &b in &bins {
-        let (wi, wo) = sparse::bin_directions(b);
+    for (wi, wo) in &p.directions {
         text.push_str(&format!("{:.9},{:.9},{:.9},{:.9},{:.9},{:.9}\n", wi.x, wi.y, wi.z, wo.x, wo.y, wo.z));
     }
     brdfkit_render::image::write_atomic(&a.out, text.as_bytes()).map_err(|e| anyhow!("{e}"))?;
-    let chosen = sparse::design_condition(&model, &bins, k, a.lambda);
-    let random = sparse::design_condition(&model, &sparse::random_bins(&model, bins.len(), a.seed + 1), k, a.lambda);
     let mut w = common::stdout();
-    writeln!(w, "wrote {} ({} directions for {k} components)", a.out.display(), bins.len())?;
-    writeln!(w, "condition number: {chosen:.3e} (random directions: {random:.3e})")?;
+    writeln!(w, "wrote {} ({} directions for {k} components)", a.out.display(), p.directions.len())?;
+    writeln!(w, "condition number: {:.3e} (random directions: {:.3e})", p.condition, p.random_condition)?;
     common::flush(w)
 }
