@@ -131,5 +131,9 @@ def fit_all(
 ) -> List[Dict[str, Any]]:
     """`brdfkit fit DATA --all-models`: every built-in template's fit, sorted by error (data may be a folder)."""
 
+def release_buffers() -> None:
+    """Free the memory kept for reuse: the buffers of freed `eval`/`pdf` results of 4 MiB or more
+    (two at most), which the next call of the same size would take instead of new pages."""
+
 def simd_level() -> str:
     """The SIMD level of the float32 batch path and the thread count."""

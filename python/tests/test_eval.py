@@ -132,6 +132,49 @@ def test_float32_rows_in_place_normalise_and_fall_back():
     np.testing.assert_allclose(f, m.eval(wo.astype(np.float64), wi.astype(np.float64)), rtol=2e-3, atol=1e-5 * f.max())
 
 
+def test_large_results_reuse_freed_memory_and_never_live_memory():
+    # Results of 4 MiB or more are backed by buffers that return to a pool when numpy frees
+    # them; the next call of the same size takes the freed buffer, never one a live array holds.
+    # 2**19 float32 rows of three: 6 MiB; streamed stores start at 64 MiB, so 6 * 2**20 rows
+    # (72 MiB) take them too.
+    from brdfkit import _brdfkit
+
+    brdfkit.release_buffers()
+    assert _brdfkit.pool_state() == (0, 0)
+    m = brdfkit.Material(GGX_GOLD)
+    rng = np.random.default_rng(5)
+    for n in (1 << 19, 6 << 20):
+        wo = directions(rng, n).astype(np.float32)
+        wi = directions(rng, n).astype(np.float32)
+        want = np.empty((n, 3), np.float32)
+        m.eval(wo, wi, out=want)
+        f = m.eval(wo, wi)
+        addr = f.__array_interface__["data"][0]
+        np.testing.assert_array_equal(f, want)
+        assert f.flags.c_contiguous and f.flags.writeable and f.flags.owndata is False
+        g = m.eval(wo, wi)  # f is alive: a new buffer
+        assert g.__array_interface__["data"][0] != addr
+        np.testing.assert_array_equal(f, want)
+        view = f[:, 1]
+        del f  # the view keeps the buffer
+        h = m.eval(wo, wi)
+        assert h.__array_interface__["data"][0] != addr
+        np.testing.assert_array_equal(view, want[:, 1])
+        del view, g, h
+        assert _brdfkit.pool_state()[0] == 2
+        k = m.eval(wo, wi)
+        np.testing.assert_array_equal(k, want)
+        p64 = m.pdf(wo.astype(np.float64), wi.astype(np.float64))
+        assert p64.dtype == np.float64
+        np.testing.assert_allclose(p64, m.pdf(wo, wi), rtol=2e-3, atol=1e-5 * p64.max())
+        del k, p64
+    brdfkit.release_buffers()
+    assert _brdfkit.pool_state() == (0, 0)
+    # Small results come from numpy's allocator.
+    small = m.eval(directions(rng, 10).astype(np.float32), directions(rng, 10).astype(np.float32))
+    assert small.flags.owndata
+
+
 def test_empty_input():
     m = brdfkit.Material(GGX_GOLD)
     assert m.eval(np.zeros((0, 3)), np.zeros((0, 3))).shape == (0, 3)

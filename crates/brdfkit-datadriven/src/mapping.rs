@@ -49,6 +49,18 @@ impl Mapping {
         }
     }
 
+    /// `forward` rounded to f32, with the logarithm taken in f32 (of the f64 argument rounded
+    /// to f32): within an ulp or two of `forward(..) as f32`, and several times faster, which is
+    /// what projecting a table spends most of its arithmetic on.
+    #[inline]
+    pub fn forward_f32(self, rho: f64, c: f64, med: f64) -> f32 {
+        let arg = match self {
+            Mapping::Log => rho + EPSILON,
+            Mapping::Nielsen => (rho * c + EPSILON) / (med * c + EPSILON),
+        };
+        (arg as f32).ln()
+    }
+
     /// The BRDF value of a mapped value `x` (not clamped: negative where x is below the image of 0).
     #[inline]
     pub fn inverse(self, x: f64, c: f64, med: f64) -> f64 {
@@ -80,6 +92,30 @@ pub fn cos_weight(bin: Bin) -> f64 {
     cos_product(bin).clamp(COS_MIN, 1.0)
 }
 
+/// The Nielsen cosine weights of many bins (indices into a table), as `cos_weight` computes
+/// them one by one. With the half vector at phi_h = 0, cos theta_i and cos theta_o at a bin's
+/// centre are cos theta_d cos theta_h -+ sin theta_d cos phi_d sin theta_h, so the sines and
+/// cosines of the 90 + 90 + 180 centre angles serve every bin (no trigonometry a bin, which
+/// made up a fifth of loading a model).
+pub fn cos_weights(bins: &[u32]) -> Vec<f32> {
+    use brdfkit::measured::merl::{PHI_D_RES, THETA_D_RES, THETA_H_RES};
+    use rayon::prelude::*;
+    let centre = |b: Bin| b.centre();
+    let th: Vec<(f64, f64)> =
+        (0..THETA_H_RES).map(|i| centre(Bin { theta_h: i, theta_d: 0, phi_d: 0 }).0.sin_cos()).collect();
+    let td: Vec<(f64, f64)> =
+        (0..THETA_D_RES).map(|i| centre(Bin { theta_h: 0, theta_d: i, phi_d: 0 }).1.sin_cos()).collect();
+    let pd: Vec<f64> = (0..PHI_D_RES).map(|i| centre(Bin { theta_h: 0, theta_d: 0, phi_d: i }).2.cos()).collect();
+    bins.par_iter()
+        .map(|&i| {
+            let b = Bin::from_index(i as usize);
+            let ((sh, ch), (sd, cd)) = (th[b.theta_h], td[b.theta_d]);
+            let (a, d) = (cd * ch, sd * pd[b.phi_d] * sh);
+            ((a - d).max(0.0) * (a + d).max(0.0)).clamp(COS_MIN, 1.0) as f32
+        })
+        .collect()
+}
+
 /// The median of `v` (reordered): the middle value, or the mean of the two middle values.
 pub fn median(v: &mut [f32]) -> f32 {
     let n = v.len();
@@ -91,4 +127,30 @@ pub fn median(v: &mut [f32]) -> f32 {
     }
     let lo = v[..n / 2].iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
     (0.5 * (lo + hi)) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_f32_forward_mapping_is_within_two_ulps_of_the_f64_one() {
+        for m in [super::Mapping::Log, super::Mapping::Nielsen] {
+            for i in 0..20_000 {
+                let rho = 10f64.powf(-8.0 + 12.0 * i as f64 / 20_000.0);
+                let (c, med) = (0.01 + (i % 97) as f64 / 97.0, 10f64.powf(-4.0 + (i % 13) as f64 / 3.0));
+                let (want, got) = (m.forward(rho, c, med) as f32, m.forward_f32(rho, c, med));
+                let ulp = f32::EPSILON * want.abs().max(f32::MIN_POSITIVE);
+                assert!((got - want).abs() <= 2.0 * ulp + 1e-7, "{m:?} rho {rho} c {c} med {med}: {got} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn cos_weights_equal_the_weights_from_the_bins_directions() {
+        let bins: Vec<u32> = (0..brdfkit::measured::merl::BINS as u32).collect();
+        let fast = super::cos_weights(&bins);
+        for (&b, &w) in bins.iter().zip(&fast) {
+            let want = super::cos_weight(super::Bin::from_index(b as usize));
+            assert!((w as f64 - want).abs() <= 1e-6 * want, "bin {b}: {w} vs {want}");
+        }
+    }
 }

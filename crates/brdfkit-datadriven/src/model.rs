@@ -23,10 +23,10 @@
 
 use crate::embed::{EmbedOptions, Embedding};
 use crate::linalg;
-use crate::mapping::{Mapping, cos_weight};
+use crate::mapping::Mapping;
 use crate::source::Source;
 use crate::{Error, Progress, Result};
-use brdfkit::measured::merl::{BINS, Bin, MerlTable, PHI_D_RES, THETA_D_RES, THETA_H_RES};
+use brdfkit::measured::merl::{BINS, MerlTable, PHI_D_RES, THETA_D_RES, THETA_H_RES};
 use faer::Mat;
 use rayon::prelude::*;
 use safetensors::Dtype;
@@ -203,7 +203,7 @@ impl Model {
         x.par_chunks_mut(3 * 1024).enumerate().for_each(|(ci, out)| {
             for (o, v) in out.iter_mut().enumerate() {
                 let m = ci * 3 * 1024 + o;
-                *v = self.mapping.forward(rho[m] as f64, self.cos[m / 3] as f64, self.med(m)) as f32;
+                *v = self.mapping.forward_f32(rho[m] as f64, self.cos[m / 3] as f64, self.med(m));
             }
         });
         x
@@ -259,11 +259,17 @@ impl Model {
             for (o, v) in out.iter_mut().enumerate() {
                 let m = ci * 4096 + o;
                 let row = &basis[m * kk..m * kk + k];
-                let mut s = 0f64;
-                for (u, c) in row.iter().zip(cf) {
-                    s += *u as f64 * c;
+                // Four partial sums: one chain of dependent additions a value was bound by
+                // their latency (a fifth of reconstructing a table).
+                let mut s = [0f64; 4];
+                for (u, c) in row.chunks_exact(4).zip(cf.chunks_exact(4)) {
+                    for j in 0..4 {
+                        s[j] += u[j] as f64 * c[j];
+                    }
                 }
-                *v = (self.mean[m] as f64 + s) as f32;
+                let tail = k - k % 4;
+                let rest: f64 = row[tail..].iter().zip(&cf[tail..]).map(|(u, c)| *u as f64 * c).sum();
+                *v = (self.mean[m] as f64 + ((s[0] + s[1]) + (s[2] + s[3]) + rest)) as f32;
             }
         });
         x
@@ -292,10 +298,14 @@ impl Model {
 
     /// The BRDF values (3 per used bin, clamped to 0) of coordinates `c`.
     pub fn decode(&self, c: &[f64]) -> Vec<f32> {
-        let mut rho = self.unmap(&self.reconstruct_mapped(c));
-        for v in &mut rho {
-            *v = v.max(0.0);
-        }
+        // `unmap` and the clamp, in place and in one parallel pass.
+        let mut rho = self.reconstruct_mapped(c);
+        rho.par_chunks_mut(3 * 1024).enumerate().for_each(|(ci, out)| {
+            for (o, v) in out.iter_mut().enumerate() {
+                let m = ci * 3 * 1024 + o;
+                *v = (self.mapping.inverse(*v as f64, self.cos[m / 3] as f64, self.med(m)) as f32).max(0.0);
+            }
+        });
         rho
     }
 
@@ -368,7 +378,7 @@ impl Model {
             });
         }
         drop(used_idx);
-        let cos: Vec<f32> = bins.par_iter().map(|&b| cos_weight(Bin::from_index(b as usize)) as f32).collect();
+        let cos: Vec<f32> = crate::mapping::cos_weights(&bins);
         // 3. Medians (Nielsen), the mapping, the mean; centre.
         (progress.start)("map", 3);
         let median: Vec<f32> = if opts.mapping == Mapping::Nielsen {
@@ -575,7 +585,9 @@ impl Model {
         }
         // SAFETY: the file is only read; a concurrent writer could change what we read, which
         // the checks below (shapes, finite values) turn into an error rather than UB on values.
-        let map = unsafe { memmap2::Mmap::map(&file) }
+        // Populated: the pages are mapped in one call rather than faulted in one by one by the
+        // passes over the basis.
+        let map = unsafe { memmap2::MmapOptions::new().populate().map(&file) }
             .map_err(|e| Error::new(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e))))?;
         let (hn, metadata) = safetensors::SafeTensors::read_metadata(&map).map_err(|e| bad(format!("{e:?}")))?;
         let data_start = 8 + hn;
@@ -665,7 +677,7 @@ impl Model {
                 map[bs..bs + bl].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4"))).collect(),
             )
         };
-        let cos: Vec<f32> = bins.par_iter().map(|&b| cos_weight(Bin::from_index(b as usize)) as f32).collect();
+        let cos: Vec<f32> = crate::mapping::cos_weights(&bins);
         let model = Model {
             names: meta.names.clone(),
             mapping,
@@ -681,7 +693,11 @@ impl Model {
             left_out: meta.left_out.clone(),
             embedding,
         };
-        if model.basis().par_chunks(1 << 16).any(|c| c.iter().any(|v| !v.is_finite())) {
+        // A branch-free test of the exponent bits, which vectorises (an early-exit `any` a value
+        // did not, and was a seventh of loading a model).
+        let non_finite =
+            |c: &[f32]| c.iter().fold(0u32, |acc, v| acc | u32::from(v.to_bits() & 0x7f80_0000 == 0x7f80_0000));
+        if model.basis().par_chunks(1 << 16).any(|c| non_finite(c) != 0) {
             return Err(bad("non-finite values in the basis".into()));
         }
         Ok(model)

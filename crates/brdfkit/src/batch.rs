@@ -54,11 +54,38 @@ pub fn pdf_batch_at(bsdf: &Bsdf, level: Level, wo: [&[f32]; 3], wi: [&[f32]; 3],
 /// when a row is zero, not finite, or so long that its square overflows f32. Panics unless
 /// `wo`, `wi` and `out` hold the same number of rows (three numbers each).
 pub fn f_rows_at(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], mode: TransportMode, out: &mut [f32]) -> bool {
+    f_rows_with(bsdf, level, wo, wi, mode, RowsOut { rows: out, stream: false })
+}
+
+/// `f_rows_at` writing `out` with non-temporal stores where it can (an x86-64 CPU, rows that
+/// start 16-byte aligned): for results far larger than the cache and not read again at once,
+/// such as a new array of millions of rows, the stores then skip reading each line into the
+/// cache before writing it, a quarter of the memory traffic of a model that only reads the
+/// normal components (Lambertian). The values are the same as `f_rows_at`'s.
+pub fn f_rows_streamed_at(
+    bsdf: &Bsdf,
+    level: Level,
+    wo: &[f32],
+    wi: &[f32],
+    mode: TransportMode,
+    out: &mut [f32],
+) -> bool {
+    let ok = f_rows_with(bsdf, level, wo, wi, mode, RowsOut { rows: out, stream: true });
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE is part of x86-64. The fence orders the streamed stores before whatever
+    // follows (the thread that reads the result synchronises with this one after it).
+    unsafe {
+        std::arch::x86_64::_mm_sfence()
+    };
+    ok
+}
+
+fn f_rows_with(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], mode: TransportMode, out: RowsOut) -> bool {
     assert!(
-        wo.len() % 3 == 0 && wi.len() == wo.len() && out.len() == wo.len(),
+        wo.len() % 3 == 0 && wi.len() == wo.len() && out.rows.len() == wo.len(),
         "f_rows: wo, wi and out must hold the same number of rows of three"
     );
-    dispatch(level, Eval { bsdf, wo: Rows(wo), wi: Rows(wi), mode, out: RowsOut(out) })
+    dispatch(level, Eval { bsdf, wo: Rows(wo), wi: Rows(wi), mode, out })
 }
 
 /// `pdf_batch_at` for directions held as rows of three numbers, as `f_rows_at` reads them; one
@@ -234,13 +261,18 @@ impl Directions for Rows<'_> {
     }
     #[inline(always)]
     fn load<T: Real>(self, i: usize, len: usize) -> (V3<T>, T::Mask) {
-        // Deinterleave through the stack.
-        let mut c = [[0.0f32; 16], [0.0f32; 16], [1.0f32; 16]];
-        for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact(3).enumerate() {
-            (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
-        }
-        let n = T::LANES.max(1);
-        let v = V3::new(T::load(&c[0][..n]), T::load(&c[1][..n]), T::load(&c[2][..n]));
+        let v = if len == T::LANES {
+            let [x, y, z] = T::load_rows(&self.0[3 * i..3 * (i + len)]);
+            V3::new(x, y, z)
+        } else {
+            // The tail, deinterleaved through the stack with the normal as padding.
+            let mut c = [[0.0f32; 16], [0.0f32; 16], [1.0f32; 16]];
+            for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact(3).enumerate() {
+                (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
+            }
+            let n = T::LANES.max(1);
+            V3::new(T::load(&c[0][..n]), T::load(&c[1][..n]), T::load(&c[2][..n]))
+        };
         let l2 = v.dot(v);
         let unit = (l2 - T::one()).abs().le(T::c(8.0 * f32::EPSILON as f64));
         let bad = !(l2.gt(T::zero()) & l2.is_finite());
@@ -267,18 +299,38 @@ impl RgbOut for [&mut [f32]; 3] {
     }
 }
 
-/// f as rows (r, g, b).
-struct RowsOut<'a>(&'a mut [f32]);
+/// f as rows (r, g, b), written with non-temporal stores where `stream` asks and can.
+struct RowsOut<'a> {
+    rows: &'a mut [f32],
+    stream: bool,
+}
 
 impl RgbOut for RowsOut<'_> {
     #[inline(always)]
     fn store<T: Real>(&mut self, v: C3<T>, i: usize, len: usize) {
+        let dst = &mut self.rows[3 * i..3 * (i + len)];
+        #[cfg(target_arch = "x86_64")]
+        if self.stream && len == T::LANES && len % 4 == 0 && (dst.as_ptr() as usize) % 16 == 0 {
+            // The lane types have no streaming store, hence the intrinsic.
+            use std::arch::x86_64::{_mm_loadu_ps, _mm_stream_ps};
+            let mut t = [0.0f32; 48];
+            T::store_rows(v.0, &mut t[..3 * len]);
+            for (q, d) in dst.chunks_exact_mut(4).enumerate() {
+                // SAFETY: SSE is part of x86-64; `d` is 4 floats at a 16-byte aligned address
+                // (the start is aligned and each chunk is 16 bytes), and `t` holds 3 * len.
+                unsafe { _mm_stream_ps(d.as_mut_ptr(), _mm_loadu_ps(t.as_ptr().add(4 * q))) };
+            }
+            return;
+        }
+        if len == T::LANES {
+            return T::store_rows(v.0, dst);
+        }
         let mut c = [[0.0f32; 16]; 3];
         let n = T::LANES.max(1);
         for (j, ch) in c.iter_mut().enumerate() {
             v.0[j].store(&mut ch[..n]);
         }
-        for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact_mut(3).enumerate() {
+        for (k, r) in dst.chunks_exact_mut(3).enumerate() {
             (r[0], r[1], r[2]) = (c[0][k], c[1][k], c[2][k]);
         }
     }

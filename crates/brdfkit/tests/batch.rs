@@ -4,7 +4,9 @@
 //! draws the same directions and weights from the same random numbers.
 
 use brdfkit::Bsdf;
-use brdfkit::batch::{SampleOut, f_batch_at, f_rows_at, pdf_batch_at, pdf_rows_at, sample_batch_at};
+use brdfkit::batch::{
+    SampleOut, f_batch_at, f_rows_at, f_rows_streamed_at, pdf_batch_at, pdf_rows_at, sample_batch_at,
+};
 use brdfkit::catalog::GALLERY;
 use brdfkit::lanes::Level;
 use brdfkit::material::MaterialDesc;
@@ -94,6 +96,14 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
             for k in 0..n {
                 assert_eq!(&out[3 * k..3 * k + 3], &[r[k], g[k], bb[k]], "{name} {level} f row {k}");
                 assert_eq!(pdf_rows[k].to_bits(), pdf[k].to_bits(), "{name} {level} pdf row {k}");
+            }
+            // Streamed stores give the same rows, into an aligned buffer and one 12 bytes off.
+            let mut streamed = vec![0f32; 3 * n + 3];
+            for at in [0, 3] {
+                streamed.fill(-1.0);
+                let dst = &mut streamed[at..at + 3 * n];
+                assert!(f_rows_streamed_at(&b, level, &wo, &wi, TransportMode::Radiance, dst));
+                assert_eq!(dst, &out[..], "{name} {level} streamed at {at}");
             }
             // Scaled rows: the same values to f32 rounding of the normalisation.
             assert!(f_rows_at(&b, level, &wo_scaled, &wi_scaled, TransportMode::Radiance, &mut out));

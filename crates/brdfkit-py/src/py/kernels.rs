@@ -5,13 +5,17 @@
 //! path.
 
 use super::arrays::{Src, direction_problem};
-use brdfkit::batch::{f_batch, f_rows_at, pdf_batch, pdf_rows_at};
+use brdfkit::batch::{f_batch, f_rows_at, f_rows_streamed_at, pdf_batch, pdf_rows_at};
 use brdfkit::lanes::Level;
 use brdfkit::{Bsdf, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
 
 /// Pairs a task works on: its structure-of-arrays buffers (9 x 16 KiB) stay in L2.
 pub const CHUNK: usize = 4096;
+
+/// Results of at least this many bytes are written with non-temporal stores (a few times the
+/// last-level cache of a desktop or laptop CPU).
+const STREAM_BYTES: usize = 64 << 20;
 
 /// A unit f32 direction from three numbers, or None when they are not finite or all zero.
 /// Directions already unit to within 8 ulp are taken as they are (no square root).
@@ -151,6 +155,9 @@ fn split<const K: usize>(buf: &mut [f32], m: usize) -> [&mut [f32]; K] {
 pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f32]) -> bool {
     let rows = rows_of(wo, wi);
     let level = Level::active();
+    // A result much larger than the cache is written past it (non-temporal stores): it would
+    // not stay there anyway, and the stores then do not read each line first.
+    let rows_at = if 4 * out.len() >= STREAM_BYTES { f_rows_streamed_at } else { f_rows_at };
     let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
         let lo = c * CHUNK;
         let m = o.len() / 3;
@@ -159,7 +166,7 @@ pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f
         // (a zero or non-finite row, or one whose square overflows f32) takes the checked
         // gather, which normalises large rows in f64 and finds the bad ones.
         if let Some((a, b)) = rows
-            && f_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o)
+            && rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o)
         {
             return Some(());
         }

@@ -21,7 +21,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The output array: `out` checked (dtype, shape, C-contiguous, writable), or a new array.
-fn output<'py, T: numpy::Element>(
+fn output<'py, T: super::pool::Pooled>(
     py: Python<'py>,
     out: Option<&Bound<'py, PyAny>>,
     shape: &[usize],
@@ -31,10 +31,8 @@ fn output<'py, T: numpy::Element>(
         format!("out must be a C-contiguous writable array of shape {s} and dtype {}", numpy::dtype::<T>(py))
     };
     match out {
-        None => {
-            // SAFETY: every element is written before the array is returned (or it is dropped).
-            Ok(unsafe { PyArrayDyn::<T>::new(py, shape, false) })
-        }
+        // Every element is written before the array is returned (or it is dropped).
+        None => super::pool::new_array::<T>(py, shape),
         Some(o) => {
             let a = o.cast::<PyArrayDyn<T>>().map_err(|_| PyValueError::new_err(want()))?;
             if a.shape() != shape || !a.is_c_contiguous() {
@@ -65,7 +63,7 @@ pub struct Material {
 
 /// The output array of `shape` (`out`, or a new one) filled by `fill` with the GIL released; a
 /// fill that meets a bad direction returns false, and the call raises `bad()`.
-fn filled<'py, T: numpy::Element + Send>(
+fn filled<'py, T: super::pool::Pooled>(
     py: Python<'py>,
     out: Option<&Bound<'py, PyAny>>,
     shape: &[usize],

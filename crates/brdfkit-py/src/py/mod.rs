@@ -6,6 +6,7 @@ mod fit;
 mod kernels;
 mod material;
 mod measured;
+mod pool;
 mod render;
 
 use pyo3::exceptions::PyValueError;
@@ -51,6 +52,8 @@ fn _brdfkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit::fit_all, m)?)?;
     m.add_function(wrap_pyfunction!(db::build, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
+    m.add_function(wrap_pyfunction!(pool::pool_state, m)?)?;
+    m.add_function(wrap_pyfunction!(pool::release_buffers, m)?)?;
     use brdfkit::BxdfFlags as F;
     for (name, f) in [
         ("REFLECTION", F::REFLECTION),

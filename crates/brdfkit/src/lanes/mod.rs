@@ -152,6 +152,32 @@ pub trait Real:
     /// (`(u >> 8) / 2^24`) in f32 lanes, so that the result is always below 1.
     fn unit(u: Self::U) -> Self;
 
+    /// `LANES` rows of three consecutive f32 values (x y z x y z ...) split into their x, y and
+    /// z lanes. The default goes through the stack; a level with lane permutes overrides it,
+    /// since a wide load of values just stored one by one stalls (store-to-load forwarding
+    /// fails), which dominated models that do little arithmetic.
+    #[inline(always)]
+    fn load_rows(s: &[f32]) -> [Self; 3] {
+        let n = Self::LANES.max(1);
+        let mut c = [[0.0f32; 16]; 3];
+        for (k, r) in s[..3 * n].chunks_exact(3).enumerate() {
+            (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
+        }
+        [Self::load(&c[0][..n]), Self::load(&c[1][..n]), Self::load(&c[2][..n])]
+    }
+    /// Store three values as `LANES` rows of three (the inverse of `load_rows`).
+    #[inline(always)]
+    fn store_rows(v: [Self; 3], s: &mut [f32]) {
+        let n = Self::LANES.max(1);
+        let mut c = [[0.0f32; 16]; 3];
+        for (j, ch) in c.iter_mut().enumerate() {
+            v[j].store(&mut ch[..n]);
+        }
+        for (k, r) in s[..3 * n].chunks_exact_mut(3).enumerate() {
+            (r[0], r[1], r[2]) = (c[0][k], c[1][k], c[2][k]);
+        }
+    }
+
     // ---- derived operations ----
 
     #[inline(always)]

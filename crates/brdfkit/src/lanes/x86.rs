@@ -547,6 +547,62 @@ impl Real for F32x8 {
         unsafe { T3.avx._mm256_storeu_ps(s.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
+    fn load_rows(s: &[f32]) -> [F32x8; 3] {
+        // r0 = x0 y0 z0 x1 y1 z1 x2 y2, r1 = z2 x3 y3 z3 x4 y4 z4 x5, r2 = y5 z5 x6 y6 z6 x7 y7 z7:
+        // each component is three cross-lane permutes blended together.
+        let r = [F32x8::load(&s[..8]).0, F32x8::load(&s[8..16]).0, F32x8::load(&s[16..24]).0];
+        let part = |src: [[i32; 8]; 3]| {
+            let [a, b, c] = std::array::from_fn(|k| {
+                let [i0, i1, i2, i3, i4, i5, i6, i7] = src[k];
+                T3.avx2._mm256_permutevar8x32_ps(r[k], T3.avx._mm256_setr_epi32(i0, i1, i2, i3, i4, i5, i6, i7))
+            });
+            (a, b, c)
+        };
+        // x: r0 lanes 0 3 6, r1 lanes 1 4 7, r2 lanes 2 5.
+        let (a, b, c) = part([[0, 3, 6, 0, 0, 0, 0, 0], [0, 0, 0, 1, 4, 7, 0, 0], [0, 0, 0, 0, 0, 0, 2, 5]]);
+        let x = T3.avx._mm256_blend_ps::<0b1100_0000>(T3.avx._mm256_blend_ps::<0b0011_1000>(a, b), c);
+        // y: r0 lanes 1 4 7, r1 lanes 2 5, r2 lanes 0 3 6.
+        let (a, b, c) = part([[1, 4, 7, 0, 0, 0, 0, 0], [0, 0, 0, 2, 5, 0, 0, 0], [0, 0, 0, 0, 0, 0, 3, 6]]);
+        let y = T3.avx._mm256_blend_ps::<0b1110_0000>(T3.avx._mm256_blend_ps::<0b0001_1000>(a, b), c);
+        // z: r0 lanes 2 5, r1 lanes 0 3 6, r2 lanes 1 4 7.
+        let (a, b, c) = part([[2, 5, 0, 0, 0, 0, 0, 0], [0, 0, 0, 3, 6, 0, 0, 0], [0, 0, 0, 0, 0, 1, 4, 7]]);
+        let z = T3.avx._mm256_blend_ps::<0b1110_0000>(T3.avx._mm256_blend_ps::<0b0001_1100>(a, b), c);
+        [F32x8(x), F32x8(y), F32x8(z)]
+    }
+    #[inline(always)]
+    fn store_rows(v: [F32x8; 3], s: &mut [f32]) {
+        let perm = |k: usize, i: [i32; 8]| {
+            let [i0, i1, i2, i3, i4, i5, i6, i7] = i;
+            T3.avx2._mm256_permutevar8x32_ps(v[k].0, T3.avx._mm256_setr_epi32(i0, i1, i2, i3, i4, i5, i6, i7))
+        };
+        let blend = |a, b, c| {
+            // lanes 0 3 6 from a, 1 4 7 from b, 2 5 from c (the pattern of each output vector,
+            // rotated by the permutes' choice of which input goes where).
+            T3.avx._mm256_blend_ps::<0b0010_0100>(T3.avx._mm256_blend_ps::<0b1001_0010>(a, b), c)
+        };
+        // out0 = r0 g0 b0 r1 g1 b1 r2 g2
+        let o0 = blend(
+            perm(0, [0, 0, 0, 1, 0, 0, 2, 0]),
+            perm(1, [0, 0, 0, 0, 1, 0, 0, 2]),
+            perm(2, [0, 0, 0, 0, 0, 1, 0, 0]),
+        );
+        // out1 = b2 r3 g3 b3 r4 g4 b4 r5: lanes 0 3 6 blue 2 3 4, 1 4 7 red 3 4 5, 2 5 green 3 4.
+        let o1 = blend(
+            perm(2, [2, 0, 0, 3, 0, 0, 4, 0]),
+            perm(0, [0, 3, 0, 0, 4, 0, 0, 5]),
+            perm(1, [0, 0, 3, 0, 0, 4, 0, 0]),
+        );
+        // out2 = g5 b5 r6 g6 b6 r7 g7 b7: lanes 0 3 6 green 5 6 7, 1 4 7 blue 5 6 7, 2 5 red 6 7.
+        let o2 = blend(
+            perm(1, [5, 0, 0, 6, 0, 0, 7, 0]),
+            perm(2, [0, 5, 0, 0, 6, 0, 0, 7]),
+            perm(0, [0, 0, 6, 0, 0, 7, 0, 0]),
+        );
+        F32x8(o0).store(&mut s[..8]);
+        F32x8(o1).store(&mut s[8..16]);
+        F32x8(o2).store(&mut s[16..24]);
+    }
+    #[inline(always)]
     fn mul_add(self, a: F32x8, b: F32x8) -> F32x8 {
         F32x8(T3.fma._mm256_fmadd_ps(self.0, a.0, b.0))
     }

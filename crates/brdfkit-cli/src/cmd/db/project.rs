@@ -22,9 +22,11 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(&a.model)?;
+    // The model and the table are read at the same time: each is a good part of the command.
+    let (model, table) = rayon::join(|| super::load_model(&a.model), || super::read_table(&a.table));
+    let model = model?;
     let k = super::components(&model, a.components)?;
-    let table = super::read_table(&a.table)?;
+    let table = table?;
     let rho = model.values_of_table(&table, &a.table).map_err(|e| anyhow!("{e}"))?;
     let x = model.map(&rho);
     let (coords, what) = if a.embedded {

@@ -36,13 +36,16 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(&a.model)?;
+    // The model and the table are read at the same time: each is a good part of the command.
+    let (model, table) =
+        rayon::join(|| super::load_model(&a.model), || a.table.as_deref().map(super::read_table).transpose());
+    let model = model?;
     let k = super::components(&model, a.components)?;
     super::check_out_dir(&a.out)?;
     let mut w = common::stdout();
     let coords: Vec<f64> = match (&a.table, &a.coords, &a.samples) {
         (Some(t), None, None) => {
-            let table = super::read_table(t)?;
+            let table = table?.expect("a table was read");
             let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
             let c = model.project_mapped(&model.map(&rho), k);
             if a.embedded {

@@ -61,9 +61,27 @@ impl MerlTable {
             ));
         }
         let mut values = vec![[0f32; 3]; n];
-        for (c, block) in body.chunks_exact(8 * n).enumerate() {
-            for (k, (slot, raw)) in values.iter_mut().zip(block.chunks_exact(8)).enumerate() {
-                slot[c] = convert(raw, c, k, &name)?;
+        // In parallel, with the checks' fast path; a value that fails them sends the table to
+        // the serial pass, which names the first bad value in file order.
+        use rayon::prelude::*;
+        const PART: usize = 1 << 14;
+        let ok = values.par_chunks_mut(PART).enumerate().all(|(p, part)| {
+            (0..3).all(|c| {
+                let raw = &body[8 * (c * n + p * PART)..];
+                part.iter_mut().zip(raw.chunks_exact(8)).all(|(slot, raw)| match convert_fast(raw, c) {
+                    Some(v) => {
+                        slot[c] = v;
+                        true
+                    }
+                    None => false,
+                })
+            })
+        });
+        if !ok {
+            for (c, block) in body.chunks_exact(8 * n).enumerate() {
+                for (k, (slot, raw)) in values.iter_mut().zip(block.chunks_exact(8)).enumerate() {
+                    slot[c] = convert(raw, c, k, &name)?;
+                }
             }
         }
         valid_table(values, &name)
@@ -152,6 +170,19 @@ fn check_header(header: &[u8], file_len: u64, name: &str) -> Result<usize, Measu
         )));
     }
     Ok(BINS)
+}
+
+/// `convert` for a value that passes its checks, None for one that does not (the same rule:
+/// a finite BRDF value of magnitude at most `MAX_VALUE`, stored within the range of f32).
+#[inline]
+fn convert_fast(raw: &[u8], channel: usize) -> Option<f32> {
+    let v = f64::from_le_bytes([raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]]);
+    let x = (v * SCALE[channel]).abs();
+    (x <= crate::measured::MAX_VALUE * (1.0 + 1e-12) && v.abs() <= f32::MAX as f64).then_some(if v < 0.0 {
+        MISSING
+    } else {
+        v as f32
+    })
 }
 
 #[inline]
