@@ -50,8 +50,8 @@ impl Mapping {
     }
 
     /// `forward` rounded to f32, with the logarithm taken in f32 (of the f64 argument rounded
-    /// to f32): within an ulp or two of `forward(..) as f32`, and several times faster, which is
-    /// what projecting a table spends most of its arithmetic on.
+    /// to f32): within an ulp or two of `forward(..) as f32`. `Model::map` of a whole table
+    /// takes 29 ms with it against 40 ms with `forward` (2 cores).
     #[inline]
     pub fn forward_f32(self, rho: f64, c: f64, med: f64) -> f32 {
         let arg = match self {
@@ -95,17 +95,16 @@ pub fn cos_weight(bin: Bin) -> f64 {
 /// The Nielsen cosine weights of many bins (indices into a table), as `cos_weight` computes
 /// them one by one. With the half vector at phi_h = 0, cos theta_i and cos theta_o at a bin's
 /// centre are cos theta_d cos theta_h -+ sin theta_d cos phi_d sin theta_h, so the sines and
-/// cosines of the 90 + 90 + 180 centre angles serve every bin (no trigonometry a bin, which
-/// made up a fifth of loading a model).
+/// cosines of the 90 + 90 + 180 centre angles serve every bin (no trigonometry a bin: in a
+/// profile of `db reconstruct`, the per-bin sincos and `cos_weight` were a tenth of the samples).
 pub fn cos_weights(bins: &[u32]) -> Vec<f32> {
     use brdfkit::measured::merl::{PHI_D_RES, THETA_D_RES, THETA_H_RES};
     use rayon::prelude::*;
-    let centre = |b: Bin| b.centre();
     let th: Vec<(f64, f64)> =
-        (0..THETA_H_RES).map(|i| centre(Bin { theta_h: i, theta_d: 0, phi_d: 0 }).0.sin_cos()).collect();
+        (0..THETA_H_RES).map(|i| Bin { theta_h: i, theta_d: 0, phi_d: 0 }.centre().0.sin_cos()).collect();
     let td: Vec<(f64, f64)> =
-        (0..THETA_D_RES).map(|i| centre(Bin { theta_h: 0, theta_d: i, phi_d: 0 }).1.sin_cos()).collect();
-    let pd: Vec<f64> = (0..PHI_D_RES).map(|i| centre(Bin { theta_h: 0, theta_d: 0, phi_d: i }).2.cos()).collect();
+        (0..THETA_D_RES).map(|i| Bin { theta_h: 0, theta_d: i, phi_d: 0 }.centre().1.sin_cos()).collect();
+    let pd: Vec<f64> = (0..PHI_D_RES).map(|i| Bin { theta_h: 0, theta_d: 0, phi_d: i }.centre().2.cos()).collect();
     bins.par_iter()
         .map(|&i| {
             let b = Bin::from_index(i as usize);

@@ -259,8 +259,7 @@ impl Model {
             for (o, v) in out.iter_mut().enumerate() {
                 let m = ci * 4096 + o;
                 let row = &basis[m * kk..m * kk + k];
-                // Four partial sums: one chain of dependent additions a value was bound by
-                // their latency (a fifth of reconstructing a table).
+                // Four partial sums: with one, the loop waits on each addition's latency.
                 let mut s = [0f64; 4];
                 for (u, c) in row.chunks_exact(4).zip(cf.chunks_exact(4)) {
                     for j in 0..4 {
@@ -694,7 +693,7 @@ impl Model {
             embedding,
         };
         // A branch-free test of the exponent bits, which vectorises (an early-exit `any` a value
-        // did not, and was a seventh of loading a model).
+        // does not).
         let non_finite =
             |c: &[f32]| c.iter().fold(0u32, |acc, v| acc | u32::from(v.to_bits() & 0x7f80_0000 == 0x7f80_0000));
         if model.basis().par_chunks(1 << 16).any(|c| non_finite(c) != 0) {
