@@ -11,6 +11,12 @@ M=../shared/data/merl-fits/materials.jsonl
 L=../shared/data/merl-fits/traits.csv
 mkdir -p "$W" docs/images
 t() { /usr/bin/time -f "  [wall %e s, user %U s, sys %S s, max RSS %M KB]" "$@"; }
+# The wall times of RUNS runs of a command (its output discarded): least, median and most.
+walls() {
+  local runs=$1; shift
+  for _ in $(seq "$runs"); do /usr/bin/time -f "%e" "$@" 2>&1 >/dev/null | tail -1; done | sort -n |
+    awk '{a[NR] = $1} END {printf "  [%d runs: wall %s to %s s, median %s]\n", NR, a[1], a[NR], a[int((NR + 1) / 2)]}'
+}
 
 echo "== db build (100 materials, nielsen, 45 components, embedding D = 10)"
 # Models already in WORK_DIR are reused (delete them to time the builds again).
@@ -18,12 +24,17 @@ echo "== db build (100 materials, nielsen, 45 components, embedding D = 10)"
 $B db info "$W/full.safetensors" | head -60
 
 echo "== project / reconstruct one table"
-for n in gold-paint blue-acrylic white-fabric; do
+for n in gold-paint blue-acrylic white-fabric alum-bronze; do
   mat=$(grep "\"name\": \"$n\"" $M | python3 -c 'import json,sys; print(json.dumps(json.loads(sys.stdin.read())["material"]))')
   $B tabulate "$mat" --out "$W/$n.binary" --quiet > /dev/null
 done
 t $B db project "$W/gold-paint.binary" --model "$W/full.safetensors" > /dev/null
 t $B db reconstruct "$W/gold-paint.binary" --model "$W/full.safetensors" --out "$W/gold-rec.binary" > /dev/null
+for n in gold-paint blue-acrylic white-fabric alum-bronze; do
+  echo "-- $n: project, reconstruct"
+  walls 10 $B db project "$W/$n.binary" --model "$W/full.safetensors"
+  walls 10 $B db reconstruct "$W/$n.binary" --model "$W/full.safetensors" --out "$W/$n-rec.binary"
+done
 
 echo "== held-out error (built without three materials)"
 [ -f "$W/held.safetensors" ] || t $B db build $M --out "$W/held.safetensors" --exclude gold-paint,blue-acrylic,white-fabric --quiet > /dev/null

@@ -259,6 +259,21 @@ fn a_corrupt_model_file() {
     );
     let missing = d.dir.join("missing.safetensors");
     one_line_error(&brdfkit(&["db", "info", s(&missing)]), "cannot read");
+    // A NaN in the basis: refused by the commands that read it, and no table is written.
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    let at = 8 + n + header["basis"]["data_offsets"][0].as_u64().unwrap() as usize;
+    let mut poisoned = bytes.clone();
+    poisoned[at + 4096..][..4].copy_from_slice(&f32::NAN.to_le_bytes());
+    std::fs::write(&bad, &poisoned).unwrap();
+    let out = d.dir.join("from-poisoned.binary");
+    for args in [
+        vec!["db", "project", s(&table(&d.names[0])), "--model", s(&bad)],
+        vec!["db", "reconstruct", s(&table(&d.names[0])), "--model", s(&bad), "--out", s(&out)],
+    ] {
+        one_line_error(&brdfkit(&args), "non-finite values in the basis");
+        assert!(!out.exists(), "{args:?} wrote a table");
+    }
 }
 
 #[test]

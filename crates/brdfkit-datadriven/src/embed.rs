@@ -594,6 +594,8 @@ pub fn random_validity(
     progress: &crate::Progress,
 ) -> Result<Vec<ValidityRow>> {
     use crate::metrics::{AlbedoQuadrature, validity};
+    // The points are decoded by a matrix product over the basis, which checks nothing.
+    model.check_basis()?;
     let quad = AlbedoQuadrature::of(model);
     let n = model.n() as f64;
     let sd: Vec<f64> = model.singular_values.iter().map(|s| s / (n - 1.0).sqrt()).collect();

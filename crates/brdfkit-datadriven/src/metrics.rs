@@ -61,18 +61,18 @@ pub struct Errors {
 /// coordinates, for k = 0 (the mean table) up to the components the model keeps (`brdfkit db
 /// error`): entry k is the reconstruction from k coordinates, its negative values clamped to 0
 /// before it is compared in BRDF units.
-pub fn errors_by_components(model: &Model, rho: &[f32]) -> Vec<Errors> {
+pub fn errors_by_components(model: &Model, rho: &[f32]) -> crate::Result<Vec<Errors>> {
     let geo = BinGeometry::of(&model.bins);
     let x = model.map(rho);
-    let c = model.project_mapped(&x, model.k);
+    let c = model.project_mapped(&x, model.k)?;
     (0..=model.k)
         .map(|k| {
-            let xr = model.reconstruct_mapped(&c[..k]);
+            let xr = model.reconstruct_mapped(&c[..k])?;
             let mut rr = model.unmap(&xr);
             for v in &mut rr {
                 *v = v.max(0.0);
             }
-            errors(&geo, rho, &rr, &x, &xr)
+            Ok(errors(&geo, rho, &rr, &x, &xr))
         })
         .collect()
 }

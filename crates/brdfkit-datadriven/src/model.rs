@@ -116,6 +116,9 @@ pub struct Model {
     pub source: String,
     pub left_out: LeftOut,
     pub embedding: Option<Embedding>,
+    /// The file the model was read from (None: built in memory), named by the errors about its
+    /// basis.
+    origin: Option<String>,
 }
 
 /// What `build` did, besides the model.
@@ -153,6 +156,23 @@ impl Model {
         match &self.basis {
             Store::Owned(v) => v,
             Store::Mapped { map, start, len } => bytemuck::cast_slice(&map[*start..*start + *len]),
+        }
+    }
+
+    /// An error unless every value of the basis is finite. `project_mapped`, `reconstruct_mapped`
+    /// and `decode` check the rows they read as they read them (a non-finite value of a row
+    /// makes the sums it enters non-finite), so a corrupt model file is an error of the first
+    /// command that reads its basis; other readers of `basis()` call this first.
+    pub fn check_basis(&self) -> Result<()> {
+        if all_finite(self.basis()) { Ok(()) } else { Err(self.basis_error()) }
+    }
+
+    fn basis_error(&self) -> Error {
+        match &self.origin {
+            Some(name) => {
+                Error::new(format!("'{name}': not a valid brdfkit model file: non-finite values in the basis"))
+            }
+            None => Error::new("internal: non-finite values in the basis of a model built in memory"),
         }
     }
 
@@ -221,14 +241,15 @@ impl Model {
         rho
     }
 
-    /// The coordinates of mapped values on the first `k` components: U^T (x - mean).
-    pub fn project_mapped(&self, x: &[f32], k: usize) -> Vec<f64> {
+    /// The coordinates of mapped values on the first `k` components: U^T (x - mean); an error
+    /// when the basis read holds a non-finite value.
+    pub fn project_mapped(&self, x: &[f32], k: usize) -> Result<Vec<f64>> {
         let kk = self.k;
         let k = k.min(kk);
         let basis = self.basis();
         let chunk = 8192;
         let n = self.mean.len();
-        (0..n.div_ceil(chunk))
+        let c = (0..n.div_ceil(chunk))
             .into_par_iter()
             .fold(
                 || vec![0f64; k],
@@ -245,33 +266,52 @@ impl Model {
                     acc
                 },
             )
-            .reduce(|| vec![0f64; k], |a, b| a.iter().zip(&b).map(|(x, y)| x + y).collect())
+            .reduce(|| vec![0f64; k], |a, b| a.iter().zip(&b).map(|(x, y)| x + y).collect());
+        if c.iter().all(|v| v.is_finite()) {
+            Ok(c)
+        } else if x.iter().any(|v| !v.is_finite()) {
+            Err(Error::new("internal: non-finite mapped values projected"))
+        } else {
+            Err(self.basis_error())
+        }
     }
 
-    /// The mapped table of coordinates `c` (its length at most K): mean + U c.
-    pub fn reconstruct_mapped(&self, c: &[f64]) -> Vec<f32> {
+    /// The mapped table of coordinates `c` (its length at most K): mean + U c; an error when
+    /// the basis read holds a non-finite value.
+    pub fn reconstruct_mapped(&self, c: &[f64]) -> Result<Vec<f32>> {
+        if c.iter().any(|v| !v.is_finite()) {
+            return Err(Error::new("internal: non-finite coordinates reconstructed"));
+        }
         let kk = self.k;
         let k = c.len().min(kk);
         let cf = &c[..k];
         let basis = self.basis();
         let mut x = vec![0f32; self.mean.len()];
-        x.par_chunks_mut(4096).enumerate().for_each(|(ci, out)| {
-            for (o, v) in out.iter_mut().enumerate() {
-                let m = ci * 4096 + o;
-                let row = &basis[m * kk..m * kk + k];
-                // Four partial sums: with one, the loop waits on each addition's latency.
-                let mut s = [0f64; 4];
-                for (u, c) in row.chunks_exact(4).zip(cf.chunks_exact(4)) {
-                    for j in 0..4 {
-                        s[j] += u[j] as f64 * c[j];
+        let finite = x
+            .par_chunks_mut(4096)
+            .enumerate()
+            .map(|(ci, out)| {
+                let mut finite = true;
+                for (o, v) in out.iter_mut().enumerate() {
+                    let m = ci * 4096 + o;
+                    let row = &basis[m * kk..m * kk + k];
+                    // Four partial sums: with one, the loop waits on each addition's latency.
+                    let mut s = [0f64; 4];
+                    for (u, c) in row.chunks_exact(4).zip(cf.chunks_exact(4)) {
+                        for j in 0..4 {
+                            s[j] += u[j] as f64 * c[j];
+                        }
                     }
+                    let tail = k - k % 4;
+                    let rest: f64 = row[tail..].iter().zip(&cf[tail..]).map(|(u, c)| *u as f64 * c).sum();
+                    let sum = self.mean[m] as f64 + ((s[0] + s[1]) + (s[2] + s[3]) + rest);
+                    finite &= sum.is_finite();
+                    *v = sum as f32;
                 }
-                let tail = k - k % 4;
-                let rest: f64 = row[tail..].iter().zip(&cf[tail..]).map(|(u, c)| *u as f64 * c).sum();
-                *v = (self.mean[m] as f64 + ((s[0] + s[1]) + (s[2] + s[3]) + rest)) as f32;
-            }
-        });
-        x
+                finite
+            })
+            .reduce(|| true, |a, b| a && b);
+        if finite { Ok(x) } else { Err(self.basis_error()) }
     }
 
     /// A MERL table of BRDF values at the used bins (negative values clamped to 0; bins the
@@ -296,16 +336,16 @@ impl Model {
     }
 
     /// The BRDF values (3 per used bin, clamped to 0) of coordinates `c`.
-    pub fn decode(&self, c: &[f64]) -> Vec<f32> {
+    pub fn decode(&self, c: &[f64]) -> Result<Vec<f32>> {
+        let mut rho = self.reconstruct_mapped(c)?;
         // `unmap` and the clamp, in place and in one parallel pass.
-        let mut rho = self.reconstruct_mapped(c);
         rho.par_chunks_mut(3 * 1024).enumerate().for_each(|(ci, out)| {
             for (o, v) in out.iter_mut().enumerate() {
                 let m = ci * 3 * 1024 + o;
                 *v = (self.mapping.inverse(*v as f64, self.cos[m / 3] as f64, self.med(m)) as f32).max(0.0);
             }
         });
-        rho
+        Ok(rho)
     }
 
     // -----------------------------------------------------------------------------------------
@@ -490,6 +530,7 @@ impl Model {
             source: src.description.clone(),
             left_out,
             embedding: None,
+            origin: None,
         };
         if let Some(e) = &opts.embed {
             (progress.start)("embed", 1);
@@ -583,10 +624,11 @@ impl Model {
             return Err(Error::new(format!("'{name}' is a folder, not a model file")));
         }
         // SAFETY: the file is only read; a concurrent writer could change what we read, which
-        // the checks below (shapes, finite values) turn into an error rather than UB on values.
-        // Populated: the pages are mapped in one call rather than faulted in one by one by the
-        // passes over the basis.
-        let map = unsafe { memmap2::MmapOptions::new().populate().map(&file) }
+        // the checks (shapes, finite values) turn into an error rather than UB on values.
+        // Not populated: the first pass over the basis faults its pages in on every core (with
+        // the old separate check of a 620 MB basis, 51 ms for faults and check against 74 to
+        // 104 ms populated, where one thread in the kernel maps every page first).
+        let map = unsafe { memmap2::MmapOptions::new().map(&file) }
             .map_err(|e| Error::new(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e))))?;
         let (hn, metadata) = safetensors::SafeTensors::read_metadata(&map).map_err(|e| bad(format!("{e:?}")))?;
         let data_start = 8 + hn;
@@ -634,8 +676,10 @@ impl Model {
         if k == 0 || k > r {
             return Err(bad(format!("{k} components for {n} materials")));
         }
+        // In parallel: the mean and the medians are 14 MB each for the 100 materials, and their
+        // pages are faulted in here.
         let f32s = |(a, l): (usize, usize)| -> Vec<f32> {
-            map[a..a + l].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4"))).collect()
+            map[a..a + l].par_chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4"))).collect()
         };
         let f64s = |(a, l): (usize, usize)| -> Vec<f64> {
             map[a..a + l].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8"))).collect()
@@ -645,12 +689,13 @@ impl Model {
         let singular_values = f64s(tensor("singular_values", Dtype::F64, &[r])?);
         let coordinates = f64s(tensor("coordinates", Dtype::F64, &[n, r])?);
         let (bs, bl) = tensor("basis", Dtype::F32, &[m, k])?;
-        if mean.iter().chain(&median).any(|v| !v.is_finite())
+        if !all_finite(&mean)
+            || !all_finite(&median)
             || singular_values.iter().chain(&coordinates).any(|v| !v.is_finite())
         {
             return Err(bad("non-finite values".into()));
         }
-        if median.iter().any(|&v| v < 0.0) || singular_values.iter().any(|&v| v < 0.0) {
+        if median.par_iter().any(|&v| v < 0.0) || singular_values.iter().any(|&v| v < 0.0) {
             return Err(bad("negative medians or singular values".into()));
         }
         let embedding = match &meta.embedding {
@@ -691,16 +736,20 @@ impl Model {
             source: meta.source.clone(),
             left_out: meta.left_out.clone(),
             embedding,
+            origin: Some(name.clone()),
         };
-        // A branch-free test of the exponent bits, which vectorises (an early-exit `any` a value
-        // does not).
-        let non_finite =
-            |c: &[f32]| c.iter().fold(0u32, |acc, v| acc | u32::from(v.to_bits() & 0x7f80_0000 == 0x7f80_0000));
-        if model.basis().par_chunks(1 << 16).any(|c| non_finite(c) != 0) {
-            return Err(bad("non-finite values in the basis".into()));
-        }
+        // The basis is checked where it is read (see `check_basis`): a separate pass over a
+        // 620 MB basis here was a tenth of `db reconstruct`.
         Ok(model)
     }
+}
+
+/// Whether every value is finite, in parallel: a branch-free test of the exponent bits a block,
+/// which vectorises (an early-exit `any` a value does not).
+fn all_finite(v: &[f32]) -> bool {
+    let non_finite =
+        |c: &[f32]| c.iter().fold(0u32, |acc, v| acc | u32::from(v.to_bits() & 0x7f80_0000 == 0x7f80_0000));
+    !v.par_chunks(1 << 16).any(|c| non_finite(c) != 0)
 }
 
 /// Column ranges of `CHUNK` columns.

@@ -77,7 +77,9 @@ pub fn model_map(model: &Model, embedded: bool, size: (usize, usize), style: Sph
             ("component 1", "component 2"),
         )
     };
-    let bsdfs: Vec<_> = (0..model.n()).map(|i| bsdf_of(model, &model.decode(&model.coords_of(i)[..model.k]))).collect();
+    let bsdfs: Vec<_> = (0..model.n())
+        .map(|i| Ok(bsdf_of(model, &model.decode(&model.coords_of(i)[..model.k])?)))
+        .collect::<Result<_>>()?;
     let title = format!("{} materials, {} mapping", model.n(), model.mapping.name());
     map_picture(&points, &bsdfs, &model.names, axes, size, style, &title)
 }

@@ -104,6 +104,7 @@ pub struct SampleFit {
 
 /// Fit the first k coordinates to scattered samples (see the module docs).
 pub fn fit_samples(model: &Model, samples: &[Sample], k: usize, lambda: f64) -> Result<SampleFit> {
+    model.check_basis()?;
     let index = used_index(model);
     let kk = model.k;
     let basis = model.basis();
@@ -274,12 +275,14 @@ pub struct Proposal {
 }
 
 /// `count` measurement directions chosen by `choose_bins`, with the design's condition number
-/// and that of as many random bins (seeded with `seed + 1`).
-pub fn propose(model: &Model, count: usize, k: usize, lambda: f64, candidates: usize, seed: u64) -> Proposal {
+/// and that of as many random bins (seeded with `seed + 1`); an error when the basis is not
+/// finite.
+pub fn propose(model: &Model, count: usize, k: usize, lambda: f64, candidates: usize, seed: u64) -> Result<Proposal> {
+    model.check_basis()?;
     let bins = choose_bins(model, count, k, lambda, candidates, seed);
     let condition = design_condition(model, &bins, k, lambda);
     let random_condition = design_condition(model, &random_bins(model, bins.len(), seed.wrapping_add(1)), k, lambda);
-    Proposal { directions: bins.iter().map(|&b| bin_directions(b)).collect(), condition, random_condition }
+    Ok(Proposal { directions: bins.iter().map(|&b| bin_directions(b)).collect(), condition, random_condition })
 }
 
 /// The centre directions (wi, wo) of a bin.

@@ -330,10 +330,10 @@ impl TraitSet {
 
     /// The decision value f(c) of every trained trait for a table's BRDF values at the model's
     /// bins (`brdfkit db classify`), in the set's order: positive where the trait is present.
-    pub fn classify<'a>(&'a self, model: &Model, rho: &[f32]) -> Vec<(&'a Trait, f64)> {
-        let mut c = model.project_mapped(&model.map(rho), model.k);
+    pub fn classify<'a>(&'a self, model: &Model, rho: &[f32]) -> Result<Vec<(&'a Trait, f64)>> {
+        let mut c = model.project_mapped(&model.map(rho), model.k)?;
         c.resize(model.rank(), 0.0);
-        self.traits.iter().filter(|t| t.untrained.is_none()).map(|t| (t, self.score(t, &c))).collect()
+        Ok(self.traits.iter().filter(|t| t.untrained.is_none()).map(|t| (t, self.score(t, &c))).collect())
     }
 
     /// The gradient of f in coordinate space (length `components`).
@@ -411,9 +411,9 @@ pub fn navigate(
             c = e.decode(&e.encode(&c[..e.input_dim]));
             c.resize(k, 0.0);
         }
-        let mut rho = model.unmap(&model.reconstruct_mapped(&c));
+        let mut rho = model.unmap(&model.reconstruct_mapped(&c)?);
         let (neg, max_albedo, energy_scale) = make_valid(&quad, &mut rho);
-        c = model.project_mapped(&model.map(&rho), k);
+        c = model.project_mapped(&model.map(&rho), k)?;
         let mut full = c.clone();
         full.resize(model.rank(), 0.0);
         out.push(Step {

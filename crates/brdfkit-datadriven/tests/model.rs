@@ -71,11 +71,11 @@ fn a_member_reconstructs_to_f32_rounding_with_all_components() {
     for i in [0, 5, 11] {
         let rho = src.row(i).unwrap();
         let x = m.map(&rho);
-        let c = m.project_mapped(&x, m.k);
+        let c = m.project_mapped(&x, m.k).unwrap();
         for (a, b) in c.iter().zip(m.coords_of(i)) {
             assert!((a - b).abs() <= 1e-5 * m.singular_values[0], "coordinate {a} against stored {b}");
         }
-        let xr = m.reconstruct_mapped(&c);
+        let xr = m.reconstruct_mapped(&c).unwrap();
         let worst = x.iter().zip(&xr).map(|(a, b)| (a - b).abs() as f64).fold(0.0, f64::max);
         // f32 rounding of sums of 11 terms of size up to |c| |u| ~ 1.
         assert!(worst < 1e-5, "material {i}: largest mapped difference {worst:e}");
@@ -87,7 +87,7 @@ fn a_member_reconstructs_to_f32_rounding_with_all_components() {
             .fold(0.0, f64::max);
         assert!(worst_rel < 1e-4, "material {i}: largest relative BRDF difference {worst_rel:e}");
         // With fewer components it is not exact: the test can fail.
-        let x5 = m.reconstruct_mapped(&c[..5]);
+        let x5 = m.reconstruct_mapped(&c[..5]).unwrap();
         let worst5 = x.iter().zip(&x5).map(|(a, b)| (a - b).abs() as f64).fold(0.0, f64::max);
         assert!(worst5 > 1e-2, "5 components reconstruct too well ({worst5:e}): is the test measuring anything?");
     }
@@ -103,11 +103,11 @@ fn a_held_out_tables_error_falls_with_components() {
     let i = full.names.iter().position(|n| n == "blue-fabric").unwrap();
     let rho = full.row(i).unwrap();
     let x = m.map(&rho);
-    let c = m.project_mapped(&x, m.k);
+    let c = m.project_mapped(&x, m.k).unwrap();
     let geo = BinGeometry::of(&m.bins);
     let errs: Vec<_> = (0..=m.k)
         .map(|k| {
-            let xr = m.reconstruct_mapped(&c[..k]);
+            let xr = m.reconstruct_mapped(&c[..k]).unwrap();
             let mut rr = m.unmap(&xr);
             rr.iter_mut().for_each(|v| *v = v.max(0.0));
             errors(&geo, &rho, &rr, &x, &xr)
@@ -165,6 +165,28 @@ fn the_model_file_round_trips_and_corruption_is_an_error() {
     flipped[meta_at + key.len() - 2] = b'9';
     std::fs::write(&bad, &flipped).unwrap();
     assert!(Model::load(&bad).is_err(), "a wrong component count in the metadata loaded");
+    // A non-finite value in the basis: found by the first pass that reads its row.
+    let at = 8 + n + header["basis"]["data_offsets"][0].as_u64().unwrap() as usize;
+    let row = m.columns() / 2;
+    let src = Source::open(&first12().jsonl, &[]).unwrap();
+    let x = m.map(&src.row(3).unwrap());
+    for (what, value) in [("NaN", f32::NAN), ("infinity", f32::INFINITY)] {
+        let mut poisoned = bytes.clone();
+        poisoned[at + 4 * row * m.k..][..4].copy_from_slice(&value.to_le_bytes());
+        std::fs::write(&bad, &poisoned).unwrap();
+        let l = Model::load(&bad).unwrap();
+        let expect = |r: Result<(), brdfkit_datadriven::Error>, call: &str| {
+            let e = r.err().unwrap_or_else(|| panic!("{what}: {call} passed"));
+            assert!(e.0.contains("non-finite values in the basis") && e.0.contains("bad.safetensors"), "{what}: {e}");
+        };
+        expect(l.check_basis(), "check_basis");
+        expect(l.project_mapped(&x, l.k).map(|_| ()), "project_mapped");
+        // A zero coefficient still meets the value (0 times NaN or infinity is NaN).
+        expect(l.reconstruct_mapped(&vec![0.0; l.k]).map(|_| ()), "reconstruct_mapped");
+        expect(l.decode(l.coords_of(0)).map(|_| ()), "decode");
+        // The same calls on the intact model pass: the test measures the poisoned value.
+        assert!(m.project_mapped(&x, m.k).is_ok() && m.decode(m.coords_of(0)).is_ok() && m.check_basis().is_ok());
+    }
 }
 
 #[test]
@@ -197,7 +219,7 @@ fn a_member_reconstructs_from_a_few_samples_at_the_chosen_directions() {
         let fit = sparse::fit_samples(m, &samples, m.k, lambda).unwrap();
         assert_eq!(fit.used, bins.len());
         let x = m.map(&rho);
-        let xr = m.reconstruct_mapped(&fit.coords);
+        let xr = m.reconstruct_mapped(&fit.coords).unwrap();
         (x.iter().zip(&xr).map(|(a, b)| ((a - b) as f64).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
     };
     let e_chosen = fit_at(&bins);
@@ -225,7 +247,7 @@ fn charting_embeds_the_database_and_decodes_valid_tables() {
         let err = yi.iter().zip(&back).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
         let norm = yi.iter().map(|a| a * a).sum::<f64>().sqrt();
         worst = worst.max(err / norm);
-        let rho = m.unmap(&m.reconstruct_mapped(&back));
+        let rho = m.unmap(&m.reconstruct_mapped(&back).unwrap());
         let v = validity(&quad, &rho);
         assert!(v.max_albedo.is_finite());
     }

@@ -60,7 +60,7 @@ fn navigation_along_traits_changes_the_table_in_the_traits_direction() {
         for start in starts {
             let i = model.index_of(start).expect("a start material of the subset");
             let c0 = &model.coords_of(i)[..model.k];
-            let m0 = measure(&model.decode(c0));
+            let m0 = measure(&model.decode(c0).unwrap());
             let up = navigate(&model, &set, t, c0, 2.0, 2, true).unwrap();
             let down = navigate(&model, &set, t, c0, -2.0, 2, true).unwrap();
             for s in up.iter().chain(&down) {

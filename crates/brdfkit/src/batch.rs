@@ -60,8 +60,9 @@ pub fn f_rows_at(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], mode: Transp
 /// `f_rows_at` writing `out` with non-temporal stores where it can (an x86-64 CPU, rows that
 /// start 16-byte aligned): for results far larger than the cache and not read again at once,
 /// such as a new array of millions of rows, the stores then skip reading each line into the
-/// cache before writing it, a quarter of the memory traffic of a model that only reads the
-/// normal components (Lambertian). The values are the same as `f_rows_at`'s.
+/// cache before writing it. For Lambertian, which only reads the directions, that is 36 bytes of
+/// memory traffic a pair instead of 48; Python's `eval` of 10 M pairs measured 0.66x of
+/// `brdfkit bench` with it and 0.50x without. The values are the same as `f_rows_at`'s.
 pub fn f_rows_streamed_at(
     bsdf: &Bsdf,
     level: Level,
@@ -261,18 +262,17 @@ impl Directions for Rows<'_> {
     }
     #[inline(always)]
     fn load<T: Real>(self, i: usize, len: usize) -> (V3<T>, T::Mask) {
-        let v = if len == T::LANES {
-            let [x, y, z] = T::load_rows(&self.0[3 * i..3 * (i + len)]);
-            V3::new(x, y, z)
+        let rows = &self.0[3 * i..3 * (i + len)];
+        let [x, y, z] = if len == T::LANES {
+            T::load_rows(rows)
         } else {
-            // The tail, deinterleaved through the stack with the normal as padding.
-            let mut c = [[0.0f32; 16], [0.0f32; 16], [1.0f32; 16]];
-            for (k, r) in self.0[3 * i..3 * (i + len)].chunks_exact(3).enumerate() {
-                (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
-            }
-            let n = T::LANES.max(1);
-            V3::new(T::load(&c[0][..n]), T::load(&c[1][..n]), T::load(&c[2][..n]))
+            // The tail, padded with the normal to whole lanes.
+            let mut t = [0.0f32; 48];
+            t.chunks_exact_mut(3).for_each(|r| r[2] = 1.0);
+            t[..3 * len].copy_from_slice(rows);
+            T::load_rows(&t[..3 * T::LANES.max(1)])
         };
+        let v = V3::new(x, y, z);
         let l2 = v.dot(v);
         let unit = (l2 - T::one()).abs().le(T::c(8.0 * f32::EPSILON as f64));
         let bad = !(l2.gt(T::zero()) & l2.is_finite());
@@ -325,14 +325,10 @@ impl RgbOut for RowsOut<'_> {
         if len == T::LANES {
             return T::store_rows(v.0, dst);
         }
-        let mut c = [[0.0f32; 16]; 3];
-        let n = T::LANES.max(1);
-        for (j, ch) in c.iter_mut().enumerate() {
-            v.0[j].store(&mut ch[..n]);
-        }
-        for (k, r) in dst.chunks_exact_mut(3).enumerate() {
-            (r[0], r[1], r[2]) = (c[0][k], c[1][k], c[2][k]);
-        }
+        // The tail, through whole lanes on the stack.
+        let mut t = [0.0f32; 48];
+        T::store_rows(v.0, &mut t[..3 * T::LANES.max(1)]);
+        dst.copy_from_slice(&t[..3 * len]);
     }
 }
 

@@ -114,10 +114,10 @@ impl DbModel {
         let x = model.map(&rho);
         let coords = if embedded {
             let e = model.embedding.as_ref().ok_or_else(|| self.no_embedding())?;
-            let c = model.project_mapped(&x, model.k);
+            let c = model.project_mapped(&x, model.k).map_err(value_error)?;
             e.encode(&c[..e.input_dim])
         } else {
-            model.project_mapped(&x, k)
+            model.project_mapped(&x, k).map_err(value_error)?
         };
         Ok(Array1::from_vec(coords).into_pyarray(py).into_any())
     }
@@ -150,7 +150,7 @@ impl DbModel {
             }
             coords
         };
-        let rho = model.decode(&c);
+        let rho = model.decode(&c).map_err(value_error)?;
         Ok(MerlTable { table: Arc::new(model.to_table(&rho)), path: None })
     }
 
@@ -161,7 +161,7 @@ impl DbModel {
         let (t, name) = table_of(table)?;
         let model = &self.model;
         let rho = model.values_of_table(&t, &name).map_err(value_error)?;
-        let errs = py.detach(|| errors_by_components(model, &rho));
+        let errs = py.detach(|| errors_by_components(model, &rho)).map_err(value_error)?;
         let v: Vec<serde_json::Value> = errs
             .iter()
             .enumerate()
@@ -195,7 +195,7 @@ impl DbModel {
             return Err(PyValueError::new_err(format!("candidates must be in [n, 1000000], got {candidates}")));
         }
         let model = &self.model;
-        let p = py.detach(|| sparse::propose(model, n, k, lambda_, candidates, seed));
+        let p = py.detach(|| sparse::propose(model, n, k, lambda_, candidates, seed)).map_err(value_error)?;
         let mut d = Array2::<f64>::zeros((p.directions.len(), 6));
         for (r, (wi, wo)) in p.directions.iter().enumerate() {
             for (c, v) in [wi.x, wi.y, wi.z, wo.x, wo.y, wo.z].into_iter().enumerate() {
@@ -310,7 +310,7 @@ impl DbModel {
         let (t, name) = table_of(table)?;
         let rho = self.model.values_of_table(&t, &name).map_err(value_error)?;
         let d = pyo3::types::PyDict::new(py);
-        for (t, s) in set.classify(&self.model, &rho) {
+        for (t, s) in set.classify(&self.model, &rho).map_err(value_error)? {
             d.set_item(&t.name, s)?;
         }
         Ok(d.into_any())
@@ -340,7 +340,7 @@ impl DbModel {
             (Some(table), None) => {
                 let (t, name) = table_of(table)?;
                 let rho = model.values_of_table(&t, &name).map_err(value_error)?;
-                model.project_mapped(&model.map(&rho), model.k)
+                model.project_mapped(&model.map(&rho), model.k).map_err(value_error)?
             }
             (None, Some(m)) => {
                 let i = model

@@ -251,7 +251,11 @@ impl Description for MeasuredDesc {
     }
 }
 
-/// Write `bytes` to `path` through a temporary file in the same folder, renamed into place.
+/// Write `bytes` to `path` through a temporary file in the same folder, renamed into place: a
+/// reader sees the old file or the whole new one, and a failure leaves nothing behind. As the
+/// image and model writers, it does not sync the file to disk before the rename (a guard against
+/// power loss, not against a failed or killed process): for a 35 MB MERL table the `fsync` was
+/// 50 to 75 ms, a seventh of `brdfkit db reconstruct`.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
@@ -261,9 +265,7 @@ pub fn write_atomically(
         let f = std::fs::File::create(&tmp)?;
         let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
         write(&mut w)?;
-        let f = w.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        drop(f);
+        drop(w.into_inner().map_err(|e| e.into_error())?);
         std::fs::rename(&tmp, path)
     })();
     result.map_err(|e| {

@@ -27,7 +27,7 @@ pub fn run(a: Args) -> Result<()> {
     let table = super::read_table(&a.table)?;
     let rho = model.values_of_table(&table, &a.table).map_err(|e| anyhow!("{e}"))?;
     let mut w = common::stdout();
-    for (t, s) in set.classify(&model, &rho) {
+    for (t, s) in set.classify(&model, &rho).map_err(|e| anyhow!("{e}"))? {
         writeln!(w, "{} {:.6} {}", t.name, s, if s >= 0.0 { "yes" } else { "no" })?;
     }
     common::flush(w)

@@ -36,7 +36,7 @@ pub fn run(a: Args) -> Result<()> {
     for t in &a.tables {
         let table = super::read_table(t)?;
         let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
-        all.push((t.clone(), errors_by_components(&model, &rho)));
+        all.push((t.clone(), errors_by_components(&model, &rho).map_err(|e| anyhow!("{e}"))?));
     }
     let mut w = common::stdout();
     if a.json {

@@ -67,7 +67,7 @@ pub fn run(a: Args) -> Result<()> {
         (Some(t), None) => {
             let table = super::read_table(t)?;
             let rho = model.values_of_table(&table, t).map_err(|e| anyhow!("{e}"))?;
-            (model.project_mapped(&model.map(&rho), model.k), t.clone())
+            (model.project_mapped(&model.map(&rho), model.k).map_err(|e| anyhow!("{e}"))?, t.clone())
         }
         (None, Some(m)) => {
             let i = model.index_of(m).ok_or_else(|| anyhow!("--material '{m}' is not in the model"))?;
@@ -112,7 +112,7 @@ pub fn run(a: Args) -> Result<()> {
         )?;
     }
     if let Some(sw) = &a.sweep {
-        let start_rho = model.decode(&start);
+        let start_rho = model.decode(&start).map_err(|e| anyhow!("{e}"))?;
         let mut bsdfs = vec![bsdf_of(&model, &start_rho)];
         let mut labels = vec![format!("start {s0:+.2}")];
         for s in &steps {

@@ -34,10 +34,10 @@ pub fn run(a: Args) -> Result<()> {
             .embedding
             .as_ref()
             .ok_or_else(|| anyhow!("'{}' has no embedding (build it with --embed D)", a.model))?;
-        let c = model.project_mapped(&x, model.k);
+        let c = model.project_mapped(&x, model.k).map_err(|e| anyhow!("{e}"))?;
         (e.encode(&c[..e.input_dim]), "embedding")
     } else {
-        (model.project_mapped(&x, k), "components")
+        (model.project_mapped(&x, k).map_err(|e| anyhow!("{e}"))?, "components")
     };
     let mut w = common::stdout();
     if a.json {

@@ -87,34 +87,29 @@ impl MerlTable {
         valid_table(values, &name)
     }
 
-    /// The `.binary` encoding of the table.
+    /// The `.binary` encoding of the table: three int32 dimensions, then each channel's values
+    /// as float64 in bin order (missing bins as -1), converted in parallel.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(FILE_BYTES as usize);
-        self.encode(&mut out).expect("writing to memory cannot fail");
-        out
-    }
-
-    fn encode(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-        for d in [THETA_H_RES, THETA_D_RES, PHI_D_RES] {
-            w.write_all(&(d as i32).to_le_bytes())?;
+        use rayon::prelude::*;
+        let mut out = vec![0u8; FILE_BYTES as usize];
+        let (header, body) = out.split_at_mut(12);
+        for (d, h) in [THETA_H_RES, THETA_D_RES, PHI_D_RES].into_iter().zip(header.chunks_exact_mut(4)) {
+            h.copy_from_slice(&(d as i32).to_le_bytes());
         }
-        let mut buf = Vec::with_capacity(8 * 4096);
-        for c in 0..3 {
-            for chunk in self.values.chunks(4096) {
-                buf.clear();
-                for v in chunk {
+        for (c, channel) in body.chunks_exact_mut(8 * self.values.len()).enumerate() {
+            channel.par_chunks_mut(8 * 4096).enumerate().for_each(|(ci, chunk)| {
+                for (b, v) in chunk.chunks_exact_mut(8).zip(&self.values[ci * 4096..]) {
                     let x = if v[c] < 0.0 { -1.0 } else { v[c] as f64 };
-                    buf.extend_from_slice(&x.to_le_bytes());
+                    b.copy_from_slice(&x.to_le_bytes());
                 }
-                w.write_all(&buf)?;
-            }
+            });
         }
-        Ok(())
+        out
     }
 
     /// Write a `.binary` file (through a temporary file renamed into place).
     pub fn write(&self, path: &Path) -> Result<(), MeasuredError> {
-        write_atomically(path, |w| self.encode(w))
+        write_atomically(path, |w| w.write_all(&self.to_bytes()))
     }
 }
 
