@@ -231,14 +231,21 @@ impl Model {
 
     /// BRDF values (unclamped) of mapped values.
     pub fn unmap(&self, x: &[f32]) -> Vec<f32> {
-        let mut rho = vec![0f32; x.len()];
-        rho.par_chunks_mut(3 * 1024).enumerate().for_each(|(ci, out)| {
+        let mut rho = x.to_vec();
+        self.unmap_in_place(&mut rho, false);
+        rho
+    }
+
+    /// Mapped values replaced by their BRDF values in one parallel pass, negative ones by 0 with
+    /// `clamp`.
+    fn unmap_in_place(&self, x: &mut [f32], clamp: bool) {
+        x.par_chunks_mut(3 * 1024).enumerate().for_each(|(ci, out)| {
             for (o, v) in out.iter_mut().enumerate() {
                 let m = ci * 3 * 1024 + o;
-                *v = self.mapping.inverse(x[m] as f64, self.cos[m / 3] as f64, self.med(m)) as f32;
+                let rho = self.mapping.inverse(*v as f64, self.cos[m / 3] as f64, self.med(m)) as f32;
+                *v = if clamp { rho.max(0.0) } else { rho };
             }
         });
-        rho
     }
 
     /// The coordinates of mapped values on the first `k` components: U^T (x - mean); an error
@@ -338,13 +345,7 @@ impl Model {
     /// The BRDF values (3 per used bin, clamped to 0) of coordinates `c`.
     pub fn decode(&self, c: &[f64]) -> Result<Vec<f32>> {
         let mut rho = self.reconstruct_mapped(c)?;
-        // `unmap` and the clamp, in place and in one parallel pass.
-        rho.par_chunks_mut(3 * 1024).enumerate().for_each(|(ci, out)| {
-            for (o, v) in out.iter_mut().enumerate() {
-                let m = ci * 3 * 1024 + o;
-                *v = (self.mapping.inverse(*v as f64, self.cos[m / 3] as f64, self.med(m)) as f32).max(0.0);
-            }
-        });
+        self.unmap_in_place(&mut rho, true);
         Ok(rho)
     }
 
@@ -628,7 +629,7 @@ impl Model {
         // Not populated: the first pass over the basis faults its pages in on every core (with
         // the old separate check of a 620 MB basis, 51 ms for faults and check against 74 to
         // 104 ms populated, where one thread in the kernel maps every page first).
-        let map = unsafe { memmap2::MmapOptions::new().map(&file) }
+        let map = unsafe { memmap2::Mmap::map(&file) }
             .map_err(|e| Error::new(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e))))?;
         let (hn, metadata) = safetensors::SafeTensors::read_metadata(&map).map_err(|e| bad(format!("{e:?}")))?;
         let data_start = 8 + hn;
