@@ -5,6 +5,7 @@ use anyhow::{Result, anyhow};
 use brdfkit::material::{LoadedMaterial, load_material};
 use brdfkit::{Bsdf, Vec3};
 use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// Exit code for failed checks (the command ran, the material did not pass).
 pub const EXIT_CHECK_FAILED: i32 = 1;
@@ -37,8 +38,87 @@ pub fn install_panic_hook() {
     }));
 }
 
+/// A message as one line fit for a terminal: whitespace runs become one space, every other
+/// control character (NUL, ESC, ...) is escaped, and the line is cut at [`MAX_MESSAGE_CHARS`], so
+/// that no input quoted in an error reaches the terminal raw or at length.
 pub fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
+    let mut out = String::new();
+    for (n, word) in s.split_whitespace().enumerate() {
+        if n > 0 {
+            out.push(' ');
+        }
+        for c in word.chars() {
+            if c.is_control() {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+        }
+        if out.chars().count() > MAX_MESSAGE_CHARS {
+            out = out.chars().take(MAX_MESSAGE_CHARS).collect::<String>() + "...";
+            break;
+        }
+    }
+    out
+}
+
+/// The longest error line printed, in characters.
+pub const MAX_MESSAGE_CHARS: usize = 1000;
+
+/// On SIGINT or SIGTERM, remove every temporary file and folder of the process
+/// (`brdfkit::fileio::remove_temporaries`) and end as the signal would (exit status 130 or 143 in
+/// a shell). Temporaries that need no name (spill runs) cannot be left behind at all, even by
+/// SIGKILL.
+#[cfg(unix)]
+pub fn install_signal_handlers() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            brdfkit::fileio::remove_temporaries();
+            let _ = signal_hook::low_level::emulate_default_handler(sig);
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+pub fn install_signal_handlers() {}
+
+/// Before any work: `out` can be written (not a folder, its folder exists and takes a new file)
+/// and is not the same file as one of `inputs` (through links too).
+pub fn check_output(out: &Path, inputs: &[&Path]) -> Result<()> {
+    brdfkit::fileio::check_output(out, inputs).map_err(|e| anyhow!("{e}"))
+}
+
+/// The files a material description reads (its own file, measured data, spectra): the inputs an
+/// output must not overwrite.
+pub fn material_inputs(arg: &str) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let p = Path::new(arg);
+    if !arg.trim_start().starts_with('{') && p.is_file() {
+        files.push(p.to_path_buf());
+    }
+    if let Ok(m) = load_material(arg) {
+        collect_files(&m.desc.to_value(), m.base.as_deref(), &mut files);
+    }
+    files
+}
+
+fn collect_files(v: &serde_json::Value, base: Option<&Path>, out: &mut Vec<PathBuf>) {
+    match v {
+        serde_json::Value::String(s) => {
+            let p = brdfkit::material::resolve_path(s, base);
+            if p.is_file() {
+                out.push(p);
+            }
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|v| collect_files(v, base, out)),
+        serde_json::Value::Object(m) => m.values().for_each(|v| collect_files(v, base, out)),
+        _ => {}
+    }
 }
 
 /// Report a usage error from clap as one line.
@@ -100,10 +180,16 @@ pub fn stdout() -> std::io::BufWriter<std::io::StdoutLock<'static>> {
 
 /// Format a value with 10 significant digits.
 pub fn num(v: f64) -> String {
-    if v == 0.0 {
-        return "0".to_string();
+    Num(v).to_string()
+}
+
+/// [`num`] without an allocation: `write!(w, "{}", Num(v))`.
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0 == 0.0 { f.write_str("0") } else { write!(f, "{:.9e}", self.0) }
     }
-    format!("{v:.9e}")
 }
 
 pub fn flush(mut w: impl Write) -> Result<()> {

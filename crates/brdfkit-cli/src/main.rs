@@ -72,6 +72,11 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(common::EXIT_ERROR);
     }
+    // The explorer's server shuts down gracefully on its own; every other command removes its
+    // temporaries on SIGINT and SIGTERM.
+    if !matches!(cli.command, Command::Explore(_)) {
+        common::install_signal_handlers();
+    }
     let result = match cli.command {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Sample(a) => cmd::sample::run(a),

@@ -118,7 +118,7 @@ fn bad_input_gives_one_line_and_no_file() {
     refused_without_file(&brdfkit(&["render", m, "--max-depth", "0", "--out", o]), "--max-depth", &out);
     // Outputs that cannot be written.
     let nodir = d.join("missing-dir").join("x.png");
-    refused_without_file(&brdfkit(&["render", m, "--out", nodir.to_str().unwrap()]), "no such directory", &nodir);
+    refused_without_file(&brdfkit(&["render", m, "--out", nodir.to_str().unwrap()]), "does not exist", &nodir);
     let bad_ext = d.join("x.jpg");
     refused_without_file(&brdfkit(&["render", m, "--out", bad_ext.to_str().unwrap()]), "must end in", &bad_ext);
     let dir_png = d.join("dir.png");

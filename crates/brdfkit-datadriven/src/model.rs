@@ -601,18 +601,15 @@ impl Model {
                 dir.display()
             )));
         }
-        let tmp = temp_sibling(path);
-        let res = safetensors::serialize_to_file(tensors, Some(info), &tmp)
-            .map_err(|e| Error::new(format!("cannot write '{}': {e}", path.display())))
-            .and_then(|_| {
-                std::fs::rename(&tmp, path).map_err(|e| {
-                    Error::new(format!("cannot write '{}': {}", path.display(), brdfkit::material::io_reason(&e)))
-                })
-            });
-        if res.is_err() {
-            let _ = std::fs::remove_file(&tmp);
+        // Through a registered temporary (brdfkit::fileio): a failure or a signal leaves nothing.
+        let tmp = brdfkit::fileio::Temporary::beside(path, "tmp");
+        safetensors::serialize_to_file(tensors, Some(info), tmp.path())
+            .map_err(|e| Error::new(format!("cannot write '{}': {e}", path.display())))?;
+        if let Ok(f) = std::fs::File::open(tmp.path()) {
+            brdfkit::fileio::keep_permissions(path, &f);
         }
-        res
+        tmp.persist(path)
+            .map_err(|e| Error::new(format!("cannot write '{}': {}", path.display(), brdfkit::fileio::reason(&e))))
     }
 
     /// Read a model file (the basis stays memory-mapped).
@@ -758,12 +755,3 @@ fn column_chunks(m: usize) -> Vec<(usize, usize)> {
     (0..m.div_ceil(CHUNK)).map(|c| (c * CHUNK, ((c + 1) * CHUNK).min(m))).collect()
 }
 
-/// A hidden name next to `path`, unique to this process.
-pub fn temp_sibling(path: &Path) -> std::path::PathBuf {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let k = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    dir.join(format!(".{name}.{}.{k}.tmp", std::process::id()))
-}

@@ -2,7 +2,7 @@
 //! and writing every file through a temporary name so that a failed write leaves no partial file.
 
 use crate::Error;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A linear-RGB image in `f32`, row-major, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,7 +67,7 @@ impl Image {
         }
     }
 
-    /// Read an OpenEXR file's RGB channels (the first layer that has them, largest resolution
+    /// Read an OpenEXR file's RGB channels (at most [`MAX_EXR_PIXELS`] pixels) (the first layer that has them, largest resolution
     /// level). Rejects empty images and non-finite pixels; negative values are set to zero.
     pub fn read_exr(path: &Path) -> Result<Image, Error> {
         use exr::prelude::{ReadChannels, ReadLayers};
@@ -78,6 +78,18 @@ impl Image {
                 Ok(_) => "not a file".to_string(),
             };
             return Err(Error::new(format!("{}: {reason}", what())));
+        }
+        // The header says how large the image is: refuse what would not fit before allocating it.
+        let meta = exr::meta::MetaData::read_from_file(path, false)
+            .map_err(|e| Error::new(format!("{}: {}", what(), exr_reason(&e))))?;
+        if let Some(h) = meta.headers.iter().find(|h| h.layer_size.area() > MAX_EXR_PIXELS) {
+            return Err(Error::new(format!(
+                "{}: its {} x {} pixels are more than an image brdfkit reads ({} pixels at most)",
+                what(),
+                h.layer_size.width(),
+                h.layer_size.height(),
+                MAX_EXR_PIXELS
+            )));
         }
         let img = exr::prelude::read()
             .no_deep_data()
@@ -230,25 +242,18 @@ fn exr_reason(e: &exr::error::Error) -> String {
     }
 }
 
-/// Write `bytes` to `path` through a temporary file in the same folder, renamed into place, so
-/// that readers never see a partial file and a failure leaves nothing behind.
+/// The largest image read, in pixels: 2^27, 1.5 GiB of RGB f32 (a 16384 x 8192 environment map).
+pub const MAX_EXR_PIXELS: usize = 1 << 27;
+
+/// Write `bytes` to `path` through a temporary file in the same folder, renamed into place
+/// ([`brdfkit::fileio::write_atomically`]): readers never see a partial file, and a failure or a
+/// signal leaves nothing behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let file_name =
-        path.file_name().ok_or_else(|| Error::new(format!("cannot write '{}': not a file name", path.display())))?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if path.is_dir() {
-        return Err(Error::new(format!("cannot write '{}': it is a directory", path.display())));
+    if path.file_name().is_none() {
+        return Err(Error::new(format!("cannot write '{}': not a file name", path.display())));
     }
-    let tmp = dir.join(format!(".{}.tmp-{}", file_name.to_string_lossy(), std::process::id()));
-    let fail = |e: std::io::Error| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::new(format!("cannot write '{}': {}", path.display(), brdfkit::material::io_reason(&e)))
-    };
-    std::fs::write(&tmp, bytes).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(fail)
+    brdfkit::fileio::write_atomically(path, |w| w.write_all(bytes))
+        .map_err(|e| Error::new(format!("cannot write '{}': {}", path.display(), brdfkit::fileio::reason(&e))))
 }
 
 /// How linear radiance is compressed into [0, 1] before the sRGB curve.

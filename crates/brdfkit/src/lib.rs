@@ -6,6 +6,7 @@ pub mod geometry;
 pub mod lanes;
 pub mod math;
 pub mod spectrum;
+pub mod fileio;
 pub mod text;
 
 pub use geometry::{Frame, Vec2, Vec3};
@@ -21,4 +22,5 @@ pub use bxdf::{BsdfSample, BxDF, Bxdf, BxdfFlags, TransportMode};
 pub mod catalog;
 pub mod material;
 pub mod measured;
+pub mod pairs;
 pub mod validation;

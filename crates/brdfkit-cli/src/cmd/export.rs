@@ -28,15 +28,14 @@ pub fn run(a: Args) -> Result<()> {
     let target = Target::from_name(&a.to)
         .ok_or_else(|| anyhow!("--to must be one of {}, got '{}'", Target::NAMES.join(", "), a.to))?;
     let (loaded, _) = common::material(&a.material)?;
+    if let Some(p) = &a.out {
+        let inputs = common::material_inputs(&a.material);
+        let inputs: Vec<&std::path::Path> = inputs.iter().map(|p| p.as_path()).collect();
+        common::check_output(p, &inputs)?;
+    }
     let text = export(&loaded.desc.to_value(), loaded.base.as_deref(), target).map_err(|e| anyhow!("{e}"))?;
     match &a.out {
-        Some(p) => {
-            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            if !dir.is_dir() {
-                return Err(anyhow!("cannot write '{}': the folder '{}' does not exist", p.display(), dir.display()));
-            }
-            brdfkit_render::image::write_atomic(p, text.as_bytes()).map_err(|e| anyhow!("{e}"))
-        }
+        Some(p) => brdfkit_render::image::write_atomic(p, text.as_bytes()).map_err(|e| anyhow!("{e}")),
         None => {
             let mut w = common::stdout();
             w.write_all(text.as_bytes())?;

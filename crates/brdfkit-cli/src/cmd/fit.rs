@@ -62,15 +62,15 @@ fn max_samples(s: &str) -> Result<usize, String> {
     }
 }
 
-fn check_out(p: &Path, ext: &str, what: &str) -> Result<()> {
+fn check_out(a: &Args, p: &Path, ext: &str, what: &str) -> Result<()> {
     if p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() != Some(ext) {
         return Err(anyhow!("{what} '{}' must end in .{ext}", p.display()));
     }
-    let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(anyhow!("cannot write '{}': the folder '{}' does not exist", p.display(), dir.display()));
-    }
-    Ok(())
+    let mut inputs = vec![std::path::PathBuf::from(&a.data)];
+    inputs.extend(a.model.as_ref().map(std::path::PathBuf::from));
+    inputs.extend(common::material_inputs(&a.data));
+    let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    common::check_output(p, &inputs)
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -82,10 +82,10 @@ pub fn run(a: Args) -> Result<()> {
     let opts =
         FitOptions { metric, random_starts: a.starts, seed: a.seed, fit_samples: a.max_samples, ..Default::default() };
     if let Some(p) = &a.out {
-        check_out(p, "json", "--out")?;
+        check_out(&a, p, "json", "--out")?;
     }
     if let Some(p) = &a.report {
-        check_out(p, "png", "--report")?;
+        check_out(&a, p, "png", "--report")?;
     }
     if a.all_models {
         return all_models(&a, &opts);

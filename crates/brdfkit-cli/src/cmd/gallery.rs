@@ -116,7 +116,9 @@ fn measured_files(given: &[String], analytic: usize, cols: usize, quiet: bool) -
 }
 
 pub fn run(a: Args) -> Result<()> {
-    check_output(&a.out, &["png", "exr"])?;
+    let mut inputs: Vec<std::path::PathBuf> = a.measured.iter().map(std::path::PathBuf::from).collect();
+    inputs.extend(std::path::Path::new(&a.env).is_file().then(|| std::path::PathBuf::from(&a.env)));
+    check_output(&a.out, &["png", "exr"], &inputs)?;
     // A given --exposure or --tonemap is refused for EXR; the default tone map is ACES.
     let ex =
         super::render::OutputArgs { exposure: a.exposure, tonemap: a.tonemap.clone(), quiet: a.quiet }.parse(&a.out)?;

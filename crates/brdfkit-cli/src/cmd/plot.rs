@@ -93,8 +93,9 @@ struct Arrow {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    let inputs: Vec<std::path::PathBuf> = a.materials.iter().flat_map(|m| common::material_inputs(m)).collect();
     for o in &a.out {
-        super::render::check_output(o, &["svg", "png"])?;
+        super::render::check_output(o, &["svg", "png"], &inputs)?;
     }
     let labels: Vec<String> =
         a.labels.as_deref().map(|l| l.split(',').map(|s| s.trim().to_string()).collect()).unwrap_or_default();
@@ -209,7 +210,7 @@ pub fn albedo_plot(
     samples: usize,
     out: &Path,
 ) -> Result<()> {
-    super::render::check_output(out, &["svg", "png"])?;
+    super::render::check_output(out, &["svg", "png"], &[])?;
     let names = ["red", "green", "blue"];
     let colors = [[214, 39, 40], [44, 160, 44], [31, 119, 180]];
     let curves: Vec<Curve> = (0..3)

@@ -130,6 +130,11 @@ pub struct Lighting {
 }
 
 impl LightArgs {
+    /// The environment map file, when one is given: an input no output may overwrite.
+    pub fn input(&self) -> Option<PathBuf> {
+        self.env.as_ref().map(PathBuf::from).filter(|p| p.is_file())
+    }
+
     /// Parse and load everything; `default_env` is used when `--env` is not given (the local
     /// integrator ignores the environment's light, and shows it only when asked for).
     pub fn resolve(&self) -> Result<Lighting> {
@@ -210,25 +215,16 @@ impl Lighting {
     }
 }
 
-/// Fail early, before a long render, when the output cannot be written: an unknown extension
-/// or a missing folder.
-pub fn check_output(path: &Path, allowed: &[&str]) -> Result<()> {
+/// Fail early, before a long render, when the output cannot be written: an unknown extension,
+/// a folder, a missing or read-only folder, or the same file as one of `inputs`.
+pub fn check_output(path: &Path, allowed: &[&str], inputs: &[PathBuf]) -> Result<()> {
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
     if !allowed.contains(&ext.as_str()) {
         let list: Vec<String> = allowed.iter().map(|a| format!(".{a}")).collect();
         return Err(anyhow!("output '{}' must end in {}", path.display(), list.join(" or ")));
     }
-    if path.is_dir() {
-        return Err(anyhow!("cannot write '{}': it is a directory", path.display()));
-    }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        return Err(anyhow!("cannot write '{}': no such directory '{}'", path.display(), dir.display()));
-    }
-    Ok(())
+    let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    common::check_output(path, &inputs)
 }
 
 /// Run `work` (given a counter of finished tiles, `total` in all), showing a progress bar with
@@ -315,7 +311,9 @@ fn check_large(width: usize, height: usize) -> Result<()> {
 
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
-    check_output(&a.out, &["exr", "png"])?;
+    let mut inputs = common::material_inputs(&a.material);
+    inputs.extend(a.light.input());
+    check_output(&a.out, &["exr", "png"], &inputs)?;
     output_kind(&a.out).map_err(|e| anyhow!("{e}"))?;
     let ex = a.output.parse(&a.out)?;
     let lit = a.light.resolve()?;

@@ -75,7 +75,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
-    super::render::check_output(&a.out, &["png", "exr"])?;
+    super::render::check_output(&a.out, &["png", "exr"], &common::material_inputs(&a.material))?;
     let ex = a.output.parse(&a.out)?;
     let kind = brdfkit_render::image::output_kind(&a.out).map_err(|e| anyhow!("{e}"))?;
     if kind == OutputKind::Exr {

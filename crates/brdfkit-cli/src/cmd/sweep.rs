@@ -39,7 +39,9 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let (loaded, _) = common::material(&a.material)?;
-    check_output(&a.out, &["png", "exr"])?;
+    let mut inputs = common::material_inputs(&a.material);
+    inputs.extend(a.light.input());
+    check_output(&a.out, &["png", "exr"], &inputs)?;
     let ex = a.output.parse(&a.out)?;
     if a.title.is_some() && output_kind(&a.out).ok() == Some(OutputKind::Exr) {
         return Err(anyhow!(

@@ -42,13 +42,11 @@ pub fn run(a: Args) -> Result<()> {
     if ext != "binary" {
         return Err(anyhow!("--out '{}' must end in .binary: tabulate writes MERL tables only", a.out));
     }
-    if out.is_dir() {
-        return Err(anyhow!("cannot write '{}': it is a directory", a.out));
-    }
-    let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(anyhow!("cannot write '{}': the folder '{}' does not exist", a.out, dir.display()));
-    }
+    let mut inputs: Vec<std::path::PathBuf> = a.samples.iter().map(std::path::PathBuf::from).collect();
+    inputs.extend(a.material.iter().flat_map(|m| common::material_inputs(m)));
+    let input_paths: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    common::check_output(out, &input_paths)?;
+    let dir = brdfkit::fileio::folder_of(out);
     // The report: `key: value` lines on stderr (unless --quiet), or one JSON object on stdout.
     let report: serde_json::Value = match (&a.material, &a.samples) {
         (Some(m), None) => {

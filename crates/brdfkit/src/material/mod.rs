@@ -5,6 +5,7 @@
 //! wrong types and out-of-range values are rejected with a message naming the field (as a path
 //! such as `components[1].bsdf.distribution.alpha`) and the allowed range.
 
+pub mod checked;
 pub(crate) mod tagged;
 mod values;
 
@@ -103,6 +104,9 @@ pub struct MixComponentDesc {
     pub bsdf: MaterialDesc,
 }
 
+/// The most BxDFs a material may have, over all its (nested) mixes.
+pub const MAX_COMPONENTS: usize = 64;
+
 const MIX_WEIGHT: Param = crate::catalog::nonneg_color("weight", "the component's weight");
 
 /// The catalogue entry of a mix.
@@ -119,15 +123,22 @@ pub const MIX_INFO: ModelInfo = ModelInfo {
 
 impl MaterialDesc {
     /// Parse a JSON description.
+    /// Parse a JSON description: a leading byte-order mark is skipped, a duplicate key is an
+    /// error, and the text may hold at most [`checked::MAX_VALUES`] values.
     pub fn from_json_str(text: &str) -> Result<MaterialDesc, DescError> {
-        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| err("", format!("invalid JSON: {e}")))?;
+        let v = checked::json_value(crate::fileio::skip_bom(text))
+            .map_err(|e| err("", format!("invalid JSON: {e}")))?;
         MaterialDesc::from_value(v)
     }
 
     /// Parse a TOML description (same schema as JSON: top-level keys, sub-tables for nested
     /// objects, `[[components]]` arrays for mixes).
     pub fn from_toml_str(text: &str) -> Result<MaterialDesc, DescError> {
-        let v: toml::Value = toml::from_str(text).map_err(|e| err("", one_line(&e.to_string())))?;
+        let text = crate::fileio::skip_bom(text);
+        let v: toml::Value = toml::from_str(text).map_err(|e| err("", toml_error(text, &e)))?;
+        if !checked::toml_within_limits(&v) {
+            return Err(err("", format!("more than {} values: no description holds that many", checked::MAX_VALUES)));
+        }
         check_toml_finite(&v, "")?;
         let json = serde_json::to_value(&v).map_err(|e| err("", e.to_string()))?;
         MaterialDesc::from_value(json)
@@ -172,6 +183,7 @@ impl MaterialDesc {
                 if components.is_empty() {
                     return Err(err(&cpath, "a mix needs at least one component"));
                 }
+
                 for (i, c) in components.iter().enumerate() {
                     let p = format!("{cpath}[{i}]");
                     let w = MIX_WEIGHT.check_color(&join(&p, "weight"), &c.weight)?;
@@ -180,6 +192,12 @@ impl MaterialDesc {
                 Ok(())
             }
             _ => {
+                if out.len() == MAX_COMPONENTS {
+                    return Err(err(
+                        path,
+                        format!("a material has at most {MAX_COMPONENTS} BxDFs in all its mixes, this is one more"),
+                    ));
+                }
                 let bxdf = self.build_bxdf(path, base)?;
                 out.push(Component { weight, bxdf });
                 Ok(())
@@ -217,8 +235,22 @@ fn check_toml_finite(v: &toml::Value, path: &str) -> Result<(), DescError> {
     }
 }
 
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
+/// A TOML error as one line: where, what, and a short excerpt of the line (the parser's own
+/// message quotes the whole line, which may be megabytes of input or hold control characters).
+fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let what = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) if span.start <= text.len() => {
+            let start = (0..=span.start).rev().find(|&i| text.is_char_boundary(i)).unwrap_or(0);
+            let before = &text[..start];
+            let line = before.matches('\n').count() + 1;
+            let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+            let column = text[line_start..start].chars().count() + 1;
+            let near: String = text[start..].chars().take_while(|&c| c != '\n').collect();
+            format!("invalid TOML at line {line}, column {column}: {what} (near `{}`)", crate::text::excerpt(&near))
+        }
+        _ => format!("invalid TOML: {what}"),
+    }
 }
 
 /// Where a material came from, for error messages and relative paths.
@@ -262,8 +294,8 @@ pub fn load_material(arg: &str) -> Result<LoadedMaterial, DescError> {
             format!("unknown material '{arg}': not a built-in name (brdfkit list --materials) nor a file"),
         ));
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| err("", format!("cannot read material file '{}': {}", path.display(), io_reason(&e))))?;
+    let text = crate::fileio::read_text_capped(path, crate::fileio::DESCRIPTION_BYTES, "material file")
+        .map_err(|e| err("", e))?;
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
     let desc = match ext.as_deref() {
         Some("toml") => MaterialDesc::from_toml_str(&text),
@@ -288,9 +320,5 @@ pub fn load_material(arg: &str) -> Result<LoadedMaterial, DescError> {
 
 /// The reason of an I/O error without Rust's "(os error N)" suffix.
 pub fn io_reason(e: &std::io::Error) -> String {
-    let s = e.to_string();
-    match s.find(" (os error") {
-        Some(i) => s[..i].to_string(),
-        None => s,
-    }
+    crate::fileio::reason(e)
 }

@@ -53,14 +53,18 @@ impl<'de> Visitor<'de> for ColorVisitor {
         Ok(Color::grey(v as f64))
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Color, A::Error> {
+        let wrong = |n: usize| de::Error::custom(format!("an [r, g, b] triple has three numbers, got {n}"));
         let mut c = [0.0; 3];
         for (i, slot) in c.iter_mut().enumerate() {
-            *slot = seq
-                .next_element::<f64>()?
-                .ok_or_else(|| de::Error::invalid_length(i, &"an [r, g, b] triple of three numbers"))?;
+            *slot = seq.next_element::<f64>()?.ok_or_else(|| wrong(i))?;
         }
-        if seq.next_element::<de::IgnoredAny>()?.is_some() {
-            return Err(de::Error::invalid_length(4, &"an [r, g, b] triple of three numbers"));
+        // Say how many there were, not only that there was a fourth.
+        let mut n = 3;
+        while seq.next_element::<de::IgnoredAny>()?.is_some() {
+            n += 1;
+        }
+        if n != 3 {
+            return Err(wrong(n));
         }
         Ok(Color(Rgb(c)))
     }

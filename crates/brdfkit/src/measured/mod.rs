@@ -32,7 +32,7 @@ use crate::lanes::{C3, Real, V3};
 use crate::material::{DescError, err, join, resolve_path};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 pub use irregular::{IrregularBxdf, IrregularSamples};
@@ -251,37 +251,14 @@ impl Description for MeasuredDesc {
     }
 }
 
-/// Write `bytes` to `path` through a temporary file in the same folder, renamed into place: a
-/// reader sees the old file or the whole new one, and a failure leaves nothing behind. As the
-/// image and model writers, it does not sync the file to disk before the rename (a guard against
-/// power loss, not against a failed or killed process): for a 35 MB MERL table the `fsync` was
-/// 50 to 75 ms, a seventh of `brdfkit db reconstruct`.
+/// Write `path` through a temporary file renamed into place ([`crate::fileio::write_atomically`]):
+/// a reader sees the old file or the whole new one, and a failure or a signal leaves nothing
+/// behind.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
 ) -> Result<(), MeasuredError> {
-    let tmp = temp_sibling(path, "tmp");
-    let result = (|| {
-        let f = std::fs::File::create(&tmp)?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-        write(&mut w)?;
-        drop(w.into_inner().map_err(|e| e.into_error())?);
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        MeasuredError::io(path, "cannot write", &e)
-    })
-}
-
-/// A hidden file name next to `path`, unique to this process.
-pub(crate) fn temp_sibling(path: &Path, tag: &str) -> PathBuf {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    dir.join(format!(".{name}.{}.{n}.{tag}", std::process::id()))
+    crate::fileio::write_atomically(path, write).map_err(|e| MeasuredError::io(path, "cannot write", &e))
 }
 
 /// Read a whole file, refusing one larger than `limit` bytes (before allocating for it).

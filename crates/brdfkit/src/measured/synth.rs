@@ -77,15 +77,91 @@ pub struct SynthEntry {
     pub missing_bins: usize,
 }
 
-/// Generate `count` tables into `dir` (created if needed) with `manifest.json`; `progress` is
-/// called after each table.
+/// Generate `count` tables into `dir` with `manifest.json`; `progress` is called after each table.
+///
+/// All or nothing: the set is written into a hidden folder beside `dir` and renamed into place,
+/// so that `dir` holds either its old set or the whole new one (an interrupted run leaves the old
+/// set, and its temporary folder is removed). An existing `dir` must be empty or a set written by
+/// `synth` (its manifest and the tables it lists, nothing else), since it is replaced whole.
 pub fn generate(
     dir: &Path,
     count: usize,
     seed: u64,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Vec<SynthEntry>, MeasuredError> {
-    std::fs::create_dir_all(dir).map_err(|e| MeasuredError::io(dir, "cannot create the folder", &e))?;
+    let shown = dir.display().to_string();
+    if dir.exists() {
+        replaceable(dir)?;
+    }
+    let parent = crate::fileio::folder_of(dir);
+    std::fs::create_dir_all(parent).map_err(|e| MeasuredError::io(parent, "cannot create the folder", &e))?;
+    let staging = crate::fileio::Temporary::beside(dir, "tmp");
+    std::fs::create_dir(staging.path()).map_err(|e| MeasuredError::io(dir, "cannot create a folder beside", &e))?;
+    let entries = generate_into(staging.path(), count, seed, progress)
+        .map_err(|e| MeasuredError { file: e.file.replace(&staging.path().display().to_string(), &shown), ..e })?;
+    // Swap: the old set moves aside, the new one into place, then the old one is removed. The
+    // old set's name is not a registered temporary, so that a signal between the two renames
+    // cannot delete both sets.
+    let old = dir.with_file_name(format!(
+        ".{}.{}.old",
+        dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        std::process::id()
+    ));
+    let had_old = dir.exists();
+    if had_old {
+        std::fs::rename(dir, &old).map_err(|e| MeasuredError::io(dir, "cannot replace the folder", &e))?;
+    }
+    if let Err(e) = staging.persist(dir) {
+        if had_old {
+            let _ = std::fs::rename(&old, dir);
+        }
+        return Err(MeasuredError::io(dir, "cannot rename the new set into place", &e));
+    }
+    if had_old {
+        let _ = std::fs::remove_dir_all(&old);
+    }
+    Ok(entries)
+}
+
+/// An existing output folder may be replaced when it is empty or holds only a `synth` set.
+fn replaceable(dir: &Path) -> Result<(), MeasuredError> {
+    let shown = dir.display().to_string();
+    if !dir.is_dir() {
+        return Err(MeasuredError::new(shown, "exists and is not a folder"));
+    }
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| MeasuredError::io(dir, "cannot read the folder", &e))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    if names.is_empty() {
+        return Ok(());
+    }
+    let refuse = |why: &str| {
+        MeasuredError::new(
+            shown.clone(),
+            format!("{why}; synth replaces its folder whole: give a new or empty folder, or one it wrote"),
+        )
+    };
+    let manifest = crate::fileio::read_text_capped(&dir.join("manifest.json"), 64 << 20, "manifest")
+        .map_err(|_| refuse("holds files and no manifest.json of a set written by synth"))?;
+    let v: Value = serde_json::from_str(&manifest).map_err(|_| refuse("its manifest.json is not valid JSON"))?;
+    if v["generator"] != "brdfkit synth" {
+        return Err(refuse("its manifest.json is not one written by synth"));
+    }
+    let listed: std::collections::HashSet<&str> =
+        v["tables"].as_array().into_iter().flatten().filter_map(|t| t["file"].as_str()).collect();
+    if let Some(other) = names.iter().find(|n| n.as_str() != "manifest.json" && !listed.contains(n.as_str())) {
+        return Err(refuse(&format!("it holds '{}', which its manifest does not list", crate::text::excerpt(other))));
+    }
+    Ok(())
+}
+
+fn generate_into(
+    dir: &Path,
+    count: usize,
+    seed: u64,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Vec<SynthEntry>, MeasuredError> {
     let mut s = Sampler::new(seed, 0x5917);
     let mut entries = Vec::with_capacity(count);
     for i in 0..count {

@@ -35,7 +35,7 @@ use super::merl::{BINS, Bin, MerlTable, SCALE, bin_of};
 use crate::geometry::{Vec3, try_normalize};
 use crate::spectrum::Rgb;
 use rayon::prelude::*;
-use std::io::{BufReader, BufWriter, Read, Write};
+use std::io::{BufReader, BufWriter, Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// The first bytes of a binary sample file.
@@ -188,16 +188,9 @@ pub fn fill_missing(table: &mut MerlTable) -> usize {
 
 type Record = (u32, [f32; 3]);
 
-/// Spilled runs, removed when dropped.
-struct Spills(Vec<PathBuf>);
-
-impl Drop for Spills {
-    fn drop(&mut self) {
-        for p in &self.0 {
-            let _ = std::fs::remove_file(p);
-        }
-    }
-}
+/// Spilled runs: files with no name (`tempfile::tempfile_in`: `O_TMPFILE` on Linux, unlinked at
+/// once elsewhere), so that nothing is left behind however the process ends, SIGKILL included.
+struct Spills(Vec<std::fs::File>);
 
 /// Bins raw samples and reduces each bin with the robust average (see the module docs).
 pub struct SampleTabulator {
@@ -267,11 +260,10 @@ impl SampleTabulator {
 
     fn spill(&mut self) -> Result<(), MeasuredError> {
         self.run.par_sort_unstable_by_key(|r| r.0);
-        let path = super::temp_sibling(&self.opts.spill_dir.join("brdfkit-run"), "run");
-        let io = |e: std::io::Error| MeasuredError::io(&path, "cannot write a temporary run", &e);
-        let f = std::fs::File::create(&path).map_err(io)?;
-        self.spills.0.push(path.clone());
-        let mut w = BufWriter::with_capacity(1 << 20, f);
+        let dir = &self.opts.spill_dir;
+        let io = |e: std::io::Error| MeasuredError::io(dir, "cannot write a temporary run in the folder", &e);
+        let f = tempfile::tempfile_in(dir).map_err(io)?;
+        let mut w = BufWriter::with_capacity(1 << 20, f.try_clone().map_err(io)?);
         let mut buf = Vec::with_capacity(16 * 4096);
         for chunk in self.run.chunks(4096) {
             buf.clear();
@@ -284,6 +276,7 @@ impl SampleTabulator {
             w.write_all(&buf).map_err(io)?;
         }
         w.flush().map_err(io)?;
+        self.spills.0.push(f);
         self.run.clear();
         self.report.spilled_runs += 1;
         Ok(())
@@ -359,12 +352,12 @@ impl SampleTabulator {
     }
 
     fn merge(&mut self, table: &mut MerlTable, counts: &mut [u32]) -> Result<(), MeasuredError> {
-        struct RunReader {
-            r: BufReader<std::fs::File>,
+        struct RunReader<'a> {
+            r: BufReader<&'a std::fs::File>,
             head: Option<Record>,
-            path: PathBuf,
+            dir: &'a Path,
         }
-        impl RunReader {
+        impl RunReader<'_> {
             fn advance(&mut self) -> Result<(), MeasuredError> {
                 let mut b = [0u8; 16];
                 match self.r.read_exact(&mut b) {
@@ -377,16 +370,18 @@ impl SampleTabulator {
                         self.head = None;
                         Ok(())
                     }
-                    Err(e) => Err(MeasuredError::io(&self.path, "cannot read a temporary run", &e)),
+                    Err(e) => Err(MeasuredError::io(self.dir, "cannot read a temporary run in the folder", &e)),
                 }
             }
         }
         let mut readers = Vec::new();
         // 64 MiB of read buffers in all, at most 1 MiB a run.
         let buffer = ((64usize << 20) / self.spills.0.len().max(1)).clamp(1 << 12, 1 << 20);
-        for p in &self.spills.0 {
-            let f = std::fs::File::open(p).map_err(|e| MeasuredError::io(p, "cannot read a temporary run", &e))?;
-            let mut r = RunReader { r: BufReader::with_capacity(buffer, f), head: None, path: p.clone() };
+        let dir = self.opts.spill_dir.as_path();
+        for mut f in &self.spills.0 {
+            f.seek(std::io::SeekFrom::Start(0))
+                .map_err(|e| MeasuredError::io(dir, "cannot read a temporary run in the folder", &e))?;
+            let mut r = RunReader { r: BufReader::with_capacity(buffer, f), head: None, dir };
             r.advance()?;
             readers.push(r);
         }
@@ -487,6 +482,9 @@ pub fn trimmed_mean(v: &mut [f32]) -> f64 {
 /// Bytes per read block of a sample file.
 const BLOCK_BYTES: usize = 8 << 20;
 
+/// The longest line of a CSV sample file (nine numbers need under 300 bytes).
+const MAX_CSV_LINE: usize = 64 << 10;
+
 /// Feed a sample file (CSV or binary, told apart by the magic bytes) to `tab`; `progress`
 /// receives the number of bytes read so far.
 pub fn read_samples(
@@ -499,6 +497,14 @@ pub fn read_samples(
     let meta = f.metadata().map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
     if meta.is_dir() {
         return Err(MeasuredError::new(name, "is a folder, not a sample file"));
+    }
+    if !meta.is_file() {
+        // A device or a pipe has no size: the binary format's record count and the progress need
+        // one, and `/dev/zero` would never end.
+        return Err(MeasuredError::new(
+            name,
+            "is not a regular file (a pipe or a device); a sample file is read from disk: save the stream to a file first",
+        ));
     }
     read_samples_from(&mut f, meta.len(), path, tab, progress)
 }
@@ -635,10 +641,10 @@ fn read_csv(
         } else {
             match pending.iter().rposition(|&b| b == b'\n') {
                 Some(p) => p + 1,
-                None if pending.len() > 64 * BLOCK_BYTES => {
+                None if pending.len() > MAX_CSV_LINE => {
                     return Err(MeasuredError::new(
                         name,
-                        format!("line {line_no} is longer than {} bytes", 64 * BLOCK_BYTES),
+                        format!("line {line_no} is longer than {MAX_CSV_LINE} bytes"),
                     ));
                 }
                 None => continue,

@@ -178,6 +178,10 @@ fn table_lambda(i: usize) -> f64 {
     CIE_LAMBDA_MIN + i as f64
 }
 
+/// The largest `.spd` file read: 16 MiB (a spectrum at every picometre of the visible range is
+/// under 10 MB).
+pub const SPD_BYTES: u64 = 16 << 20;
+
 // ---------------------------------------------------------------------------------------------
 // Errors
 // ---------------------------------------------------------------------------------------------
@@ -190,23 +194,29 @@ pub enum SpectrumError {
     LengthMismatch { wavelengths: usize, values: usize },
     #[error("spectrum has no samples")]
     Empty,
-    #[error("spectrum {what} #{index} is not finite ({value})")]
+    #[error("spectrum {what} #{index} is not finite ({})", crate::text::number(*.value))]
     NonFinite { what: &'static str, index: usize, value: f64 },
-    #[error("spectrum wavelength #{index} ({value} nm) is not greater than the one before it ({previous} nm)")]
+    #[error(
+        "spectrum wavelength #{index} ({} nm) is not greater than the one before it ({} nm)",
+        crate::text::number(*.value),
+        crate::text::number(*.previous)
+    )]
     NotIncreasing { index: usize, value: f64, previous: f64 },
-    #[error("{file}: cannot read the file: {reason}")]
+    #[error("{reason}")]
     Unreadable { file: String, reason: String },
     #[error("{file}: no data: the file holds only blank lines and comments")]
     EmptyFile { file: String },
     #[error("{file}:{line}: expected 2 columns (wavelength_nm value), found {found}")]
     ColumnCount { file: String, line: usize, found: usize },
-    #[error("{file}:{line}: the {column} {token:?} is not a number")]
+    #[error("{file}:{line}: the {column} \"{}\" is not a number", crate::text::excerpt(.token))]
     NotANumber { file: String, line: usize, column: &'static str, token: String },
-    #[error("{file}:{line}: the {column} {token:?} is not finite")]
+    #[error("{file}:{line}: the {column} \"{}\" is not finite", crate::text::excerpt(.token))]
     NotFiniteInFile { file: String, line: usize, column: &'static str, token: String },
     #[error(
-        "{file}:{line}: wavelength {wavelength} nm is not greater than the previous one \
-         ({previous} nm, line {previous_line}); wavelengths must increase strictly"
+        "{file}:{line}: wavelength {} nm is not greater than the previous one \
+         ({} nm, line {previous_line}); wavelengths must increase strictly",
+        crate::text::number(*.wavelength),
+        crate::text::number(*.previous)
     )]
     NonIncreasingInFile { file: String, line: usize, wavelength: f64, previous: f64, previous_line: usize },
 }
@@ -421,13 +431,14 @@ impl SampledSpectrum {
         Ok(Self { wavelengths, values })
     }
 
-    /// Reads a `.spd` file. Bytes that are not UTF-8 are tolerated in comments; in the data they
+    /// Reads a `.spd` file (at most [`SPD_BYTES`]). Bytes that are not UTF-8 are tolerated in comments; in the data they
     /// make the line's number unreadable, which is reported with the line.
     pub fn from_spd_file(path: impl AsRef<Path>) -> Result<Self, SpectrumError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let bytes =
-            std::fs::read(path).map_err(|e| SpectrumError::Unreadable { file: file.clone(), reason: e.to_string() })?;
+        // Bounded as every reader of brdfkit: a spectrum file is a few kilobytes.
+        let bytes = crate::fileio::read_capped(path, SPD_BYTES, "spectrum file")
+            .map_err(|reason| SpectrumError::Unreadable { file: file.clone(), reason })?;
         let text = String::from_utf8_lossy(&bytes);
         Self::from_spd_str(&text, &file)
     }

@@ -94,13 +94,9 @@ pub fn read_table(path: &str) -> Result<brdfkit::measured::MerlTable> {
     brdfkit::measured::MerlTable::read(Path::new(path)).map_err(|e| anyhow!("{e}"))
 }
 
-/// The folder of an output path must exist.
-pub fn check_out_dir(out: &Path) -> Result<()> {
-    let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(anyhow!("cannot write '{}': the folder '{}' does not exist", out.display(), dir.display()));
-    }
-    Ok(())
+/// Before the work: the output can be written (`common::check_output`) and is none of `inputs`.
+pub fn check_out_dir(out: &Path, inputs: &[&Path]) -> Result<()> {
+    crate::common::check_output(out, inputs)
 }
 
 /// `--components K` against a model: 1..=K.

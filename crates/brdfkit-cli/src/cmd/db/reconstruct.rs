@@ -41,7 +41,9 @@ pub fn run(a: Args) -> Result<()> {
         rayon::join(|| super::load_model(&a.model), || a.table.as_deref().map(super::read_table).transpose());
     let model = model?;
     let k = super::components(&model, a.components)?;
-    super::check_out_dir(&a.out)?;
+    let mut inputs = vec![std::path::Path::new(&a.model)];
+    inputs.extend([&a.table, &a.coords, &a.samples].into_iter().flatten().map(std::path::Path::new));
+    super::check_out_dir(&a.out, &inputs)?;
     let mut w = common::stdout();
     let coords: Vec<f64> = match (&a.table, &a.coords, &a.samples) {
         (Some(t), None, None) => {
