@@ -20,7 +20,8 @@ fn bin() -> Command {
 /// Run with a deadline: a run that takes longer is killed and fails the test (a reader that does
 /// not stop on an endless input).
 fn run_within(args: &[&str], secs: u64) -> Output {
-    let mut child = bin().args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut child =
+        bin().args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let start = Instant::now();
     loop {
         if child.try_wait().unwrap().is_some() {
@@ -53,9 +54,21 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+#[cfg(unix)]
+fn signal_number(sig: &str) -> i32 {
+    match sig {
+        "INT" => libc::SIGINT,
+        "TERM" => libc::SIGTERM,
+        "KILL" => libc::SIGKILL,
+        _ => panic!("signal {sig}"),
+    }
+}
+
+#[cfg(unix)]
 fn signal(child: &Child, sig: &str) {
-    let st = Command::new("kill").args([&format!("-{sig}"), &child.id().to_string()]).status().unwrap();
-    assert!(st.success(), "kill -{sig}");
+    // SAFETY: kill(2) on the pid of a child this test spawned and has not yet waited for.
+    let r = unsafe { libc::kill(child.id() as i32, signal_number(sig)) };
+    assert_eq!(r, 0, "kill -{sig}");
 }
 
 /// Wait for a child, at most `secs`.
@@ -265,16 +278,19 @@ fn signal_during_write(args: &[&str], dir: &Path, sig: &str) -> bool {
     let start = Instant::now();
     let mut seen = false;
     while start.elapsed() < Duration::from_secs(60) {
-        if files_in(dir).iter().any(|f| f.starts_with('.') && f.ends_with(".tmp")) {
+        let temporary = std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_str().is_some_and(|f| f.starts_with('.') && f.ends_with(".tmp")));
+        if temporary {
             seen = true;
             break;
         }
         if std::fs::metadata(format!("/proc/{}", child.id())).is_err() {
             break;
         }
-        std::thread::sleep(Duration::from_micros(500));
     }
-    let _ = Command::new("kill").args([&format!("-{sig}"), &child.id().to_string()]).status();
+    signal(&child, sig);
     wait_within(child, 20);
     seen
 }
@@ -285,13 +301,17 @@ fn signals_during_render_leave_no_temporary() {
     let dir = temp_dir("sig-render");
     let out = dir.join("big.exr");
     let args = ["render", "lambertian", "--out", s(&out), "--width", "2000", "--height", "2000", "--spp", "1", "-q"];
+    ok(&brdfkit(&args));
+    let whole = std::fs::metadata(&out).unwrap().len();
+    std::fs::remove_file(&out).unwrap();
     let mut caught = 0;
     for sig in ["TERM", "INT", "TERM"] {
         caught += signal_during_write(&args, &dir, sig) as usize;
         let left = files_in(&dir);
+        eprintln!("render, SIG{sig} once the temporary appeared: left {left:?}");
         assert!(left.is_empty() || left == ["big.exr"], "SIG{sig} during the write left {left:?}");
         if left.len() == 1 {
-            assert!(std::fs::metadata(&out).unwrap().len() > 40 << 20, "a whole image or none");
+            assert_eq!(std::fs::metadata(&out).unwrap().len(), whole, "a whole image or none");
             std::fs::remove_file(&out).unwrap();
         }
     }
@@ -308,7 +328,8 @@ fn signals_during_render_leave_no_temporary() {
 }
 
 fn manifest_seed(dir: &Path) -> u64 {
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     m["seed"].as_u64().unwrap()
 }
 
@@ -439,7 +460,11 @@ fn descriptions_are_bounded_and_errors_quote_little() {
     std::fs::write(&f, r#"{"type":"lambertian","refl\u001b[31m\u0000ectance":0.5}"#).unwrap();
     let o = brdfkit(&["check", s(&f)]);
     one_line_error(&o, "unknown field");
-    assert!(!o.stderr.iter().any(|&b| b == 0x1b || b == 0), "raw control bytes: {:?}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !o.stderr.iter().any(|&b| b == 0x1b || b == 0),
+        "raw control bytes: {:?}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let long_key = format!("{{\"type\":\"lambertian\",\"{}\":1}}", "k".repeat(100_000));
     let o = brdfkit(&["check", &long_key]);
     assert!(o.stderr.len() < 1200, "a {} byte error", o.stderr.len());
@@ -465,8 +490,12 @@ fn duplicate_json_keys_are_refused_by_name() {
         &brdfkit(&["check", r#"{"type":"lambertian","reflectance":0.5,"reflectance":0.9}"#]),
         "duplicate key `reflectance`",
     );
-    one_line_error(&brdfkit(&["check", r#"{"type":"lambertian","type":"ward","reflectance":0.5}"#]), "duplicate key `type`");
-    let nested = r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1,"alpha":0.2},"fresnel":{"type":"none"}}"#;
+    one_line_error(
+        &brdfkit(&["check", r#"{"type":"lambertian","type":"ward","reflectance":0.5}"#]),
+        "duplicate key `type`",
+    );
+    let nested =
+        r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.1,"alpha":0.2},"fresnel":{"type":"none"}}"#;
     one_line_error(&brdfkit(&["check", nested]), "duplicate key `alpha`");
 }
 

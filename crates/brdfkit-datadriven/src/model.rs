@@ -754,4 +754,3 @@ fn all_finite(v: &[f32]) -> bool {
 fn column_chunks(m: usize) -> Vec<(usize, usize)> {
     (0..m.div_ceil(CHUNK)).map(|c| (c * CHUNK, ((c + 1) * CHUNK).min(m))).collect()
 }
-

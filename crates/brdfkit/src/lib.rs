@@ -1,12 +1,12 @@
 //! brdfkit: reflection models — evaluate, sample and validate analytic BRDFs and BSDFs.
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` deliberately treats NaN as failing.
 
+pub mod fileio;
 pub mod fresnel;
 pub mod geometry;
 pub mod lanes;
 pub mod math;
 pub mod spectrum;
-pub mod fileio;
 pub mod text;
 
 pub use geometry::{Frame, Vec2, Vec3};

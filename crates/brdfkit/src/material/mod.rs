@@ -126,8 +126,8 @@ impl MaterialDesc {
     /// Parse a JSON description: a leading byte-order mark is skipped, a duplicate key is an
     /// error, and the text may hold at most [`checked::MAX_VALUES`] values.
     pub fn from_json_str(text: &str) -> Result<MaterialDesc, DescError> {
-        let v = checked::json_value(crate::fileio::skip_bom(text))
-            .map_err(|e| err("", format!("invalid JSON: {e}")))?;
+        let v =
+            checked::json_value(crate::fileio::skip_bom(text)).map_err(|e| err("", format!("invalid JSON: {e}")))?;
         MaterialDesc::from_value(v)
     }
 
