@@ -82,8 +82,12 @@ fn eval_agrees_with_mitsuba_through_the_command_line() {
 
 #[test]
 fn eval_rejects_bad_pairs_with_one_line() {
+    // eval streams: the lines before a bad one are printed, then the error.
     let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 1 0 0 1\n0 0 1 0 0\n"));
-    one_line_error(&o, "line 2: expected 6 numbers");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.trim_end().lines().count() == 1 && e.contains("line 2: expected 6 numbers"), "{e}");
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 1);
     let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 1 0 0 abc\n"));
     one_line_error(&o, "'abc' is not a number");
     let o = brdfkit_stdin(&["eval", LAMBERT, "--pairs", "-"], Some("0 0 0 0 0 1\n"));

@@ -440,10 +440,15 @@ fn unwritable_destinations_are_refused_before_the_work() {
 #[test]
 fn descriptions_are_bounded_and_errors_quote_little() {
     let dir = temp_dir("desc");
-    // A 12 MB TOML with one bad line: the error is one short line.
+    // A TOML over its 1 MiB is refused before it is parsed (its parser needs up to 100 times the
+    // text in memory).
+    let toml = dir.join("big.toml");
+    std::fs::write(&toml, format!("type = \"lambertian\"\nx = [{}1]\n", "1,".repeat(1 << 20))).unwrap();
+    one_line_error(&run_within(&["check", s(&toml)], 10), "a TOML description is at most 1 MiB");
+    // A TOML with one bad line of 900 kB: the error is one short line.
     let toml = dir.join("bad.toml");
     let mut text = String::from("type = \"lambertian\"\nreflectance = 0.5\n");
-    text.push_str(&format!("junk = [{}\n", "1, ".repeat(4_000_000)));
+    text.push_str(&format!("junk = [{}\n", "1, ".repeat(300_000)));
     std::fs::write(&toml, &text).unwrap();
     let o = run_within(&["check", s(&toml)], 30);
     let e = String::from_utf8_lossy(&o.stderr);

@@ -123,7 +123,7 @@ fn bad_input_gives_one_line_and_no_file() {
     refused_without_file(&brdfkit(&["render", m, "--out", bad_ext.to_str().unwrap()]), "must end in", &bad_ext);
     let dir_png = d.join("dir.png");
     std::fs::create_dir(&dir_png).unwrap();
-    refused_without_file(&brdfkit(&["render", m, "--out", dir_png.to_str().unwrap()]), "is a directory", &out);
+    refused_without_file(&brdfkit(&["render", m, "--out", dir_png.to_str().unwrap()]), "it is a folder", &out);
     // Lights, integrators and sweeps.
     refused_without_file(&brdfkit(&["render", m, "--light", "spot:1,2,3:4", "--out", o]), "--light", &out);
     refused_without_file(&brdfkit(&["render", m, "--integrator", "bdpt", "--out", o]), "--integrator", &out);

@@ -36,41 +36,72 @@ pub fn reason(e: &std::io::Error) -> String {
     }
 }
 
-/// The whole content of `path`, at most `limit` bytes; `what` names the kind of file in the
-/// error ("material description"). A folder, an unreadable file and a file over the limit are
-/// one-line errors naming the path.
-pub fn read_capped(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, String> {
-    use std::io::Read;
-    let shown = path.display();
-    let f = std::fs::File::open(path).map_err(|e| format!("cannot read {what} '{shown}': {}", reason(&e)))?;
-    let meta = f.metadata().map_err(|e| format!("cannot read {what} '{shown}': {}", reason(&e)))?;
-    if meta.is_dir() {
-        return Err(format!("{what} '{shown}' is a folder, not a file"));
+/// Why a bounded read failed.
+#[derive(Debug)]
+pub enum ReadError {
+    Io(std::io::Error),
+    Folder,
+    /// More than this many bytes.
+    TooLarge(u64),
+    /// Not UTF-8 at this line and byte (from 1).
+    NotUtf8 {
+        line: usize,
+        byte: usize,
+    },
+}
+
+impl ReadError {
+    /// The problem alone, for messages that name the file first ("FILE: problem").
+    pub fn problem(&self, what: &str) -> String {
+        match self {
+            ReadError::Io(e) => format!("cannot read: {}", reason(e)),
+            ReadError::Folder => "is a folder, not a file".to_string(),
+            ReadError::TooLarge(limit) => format!("is larger than {} (the most a {what} may hold)", size(*limit)),
+            ReadError::NotUtf8 { line, byte } => format!("is not UTF-8 text (line {line}, byte {byte})"),
+        }
     }
-    let over = || format!("{what} '{shown}' is larger than {} (the most a {what} may hold)", size(limit));
+
+    /// The whole message: "cannot read material file 'x.json': ..." or "material file 'x.json'
+    /// is larger than ...".
+    pub fn describe(&self, what: &str, path: &Path) -> String {
+        match self {
+            ReadError::Io(e) => format!("cannot read {what} '{}': {}", path.display(), reason(e)),
+            _ => format!("{what} '{}' {}", path.display(), self.problem(what)),
+        }
+    }
+}
+
+/// The whole content of `path`, at most `limit` bytes. A regular file over the limit is refused
+/// from its size; a stream is refused once it passes the limit.
+pub fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).map_err(ReadError::Io)?;
+    let meta = f.metadata().map_err(ReadError::Io)?;
+    if meta.is_dir() {
+        return Err(ReadError::Folder);
+    }
     if meta.is_file() && meta.len() > limit {
-        return Err(over());
+        return Err(ReadError::TooLarge(limit));
     }
     // A regular file is read in one allocation of its size; a stream grows to the cap at most.
     let mut bytes = Vec::with_capacity(if meta.is_file() { meta.len() as usize } else { 1 << 16 });
-    f.take(limit + 1).read_to_end(&mut bytes).map_err(|e| format!("cannot read {what} '{shown}': {}", reason(&e)))?;
+    f.take(limit + 1).read_to_end(&mut bytes).map_err(ReadError::Io)?;
     if bytes.len() as u64 > limit {
-        return Err(over());
+        return Err(ReadError::TooLarge(limit));
     }
     Ok(bytes)
 }
 
 /// [`read_capped`] for text: UTF-8, with a leading byte-order mark skipped.
-pub fn read_text_capped(path: &Path, limit: u64, what: &str) -> Result<String, String> {
-    let mut bytes = read_capped(path, limit, what)?;
+pub fn read_text_capped(path: &Path, limit: u64) -> Result<String, ReadError> {
+    let mut bytes = read_capped(path, limit)?;
     if bytes.starts_with(b"\xef\xbb\xbf") {
         bytes.drain(..3);
     }
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
-        let text = &e.as_bytes()[..at];
-        let line = text.iter().filter(|&&b| b == b'\n').count() + 1;
-        format!("{what} '{}' is not UTF-8 text (line {line}, byte {})", path.display(), at + 1)
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        ReadError::NotUtf8 { line, byte: at + 1 }
     })
 }
 
@@ -229,7 +260,6 @@ pub fn check_output(out: &Path, inputs: &[&Path]) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Write;
 
     fn scratch(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("brdfkit-fileio-{name}-{}", std::process::id()));
@@ -243,20 +273,22 @@ mod tests {
         let d = scratch("cap");
         let f = d.join("a.json");
         std::fs::write(&f, vec![b' '; 100]).unwrap();
-        assert_eq!(read_capped(&f, 100, "x").unwrap().len(), 100);
-        let e = read_capped(&f, 99, "material description").unwrap_err();
-        assert!(e.contains("larger than 99 bytes"), "{e}");
+        assert_eq!(read_capped(&f, 100).unwrap().len(), 100);
+        let e = read_capped(&f, 99).unwrap_err().describe("material file", &f);
+        assert!(e.contains("a.json' is larger than 99 bytes"), "{e}");
         #[cfg(unix)]
         {
-            let e = read_capped(Path::new("/dev/zero"), 1 << 20, "material description").unwrap_err();
+            let e = read_capped(Path::new("/dev/zero"), 1 << 20).unwrap_err().problem("material file");
             assert!(e.contains("larger than 1 MiB"), "{e}");
         }
-        let e = read_capped(&d, 10, "material description").unwrap_err();
+        let e = read_capped(&d, 10).unwrap_err().problem("x");
         assert!(e.contains("is a folder"), "{e}");
+        let e = read_capped(&d.join("none"), 10).unwrap_err().describe("material file", &d.join("none"));
+        assert!(e.starts_with("cannot read material file '") && e.contains("none'"), "{e}");
         std::fs::write(&f, b"\xef\xbb\xbfok").unwrap();
-        assert_eq!(read_text_capped(&f, 100, "x").unwrap(), "ok");
+        assert_eq!(read_text_capped(&f, 100).unwrap(), "ok");
         std::fs::write(&f, b"ok\n\xff").unwrap();
-        let e = read_text_capped(&f, 100, "x").unwrap_err();
+        let e = read_text_capped(&f, 100).unwrap_err().problem("x");
         assert!(e.contains("line 2, byte 4"), "{e}");
         std::fs::remove_dir_all(&d).unwrap();
     }

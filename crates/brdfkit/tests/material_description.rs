@@ -164,6 +164,6 @@ fn loading_from_files() {
     let e = load_material("/no/such/file.json").unwrap_err().to_string();
     assert!(e.contains("cannot read") && e.contains("/no/such/file.json"), "{e}");
     let e = load_material(dir.to_str().unwrap()).unwrap_err().to_string();
-    assert!(e.contains("cannot read") || e.contains(".json or .toml"), "{e}");
+    assert!(e.contains("is a folder, not a file"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -47,6 +47,9 @@ pub fn run(a: Args) -> Result<()> {
     if !a.phi.is_finite() {
         return Err(anyhow!("--phi must be a finite angle in degrees"));
     }
+    if let Some(p) = &a.plot {
+        super::render::check_output(p, &["svg", "png"], &[])?;
+    }
     let mode = a.mode.into();
     let rows: Vec<(f64, brdfkit::Rgb, brdfkit::Rgb)> = (0..a.steps)
         .into_par_iter()

@@ -70,65 +70,61 @@ pub fn run(a: Args) -> Result<()> {
     let (to_eval, chunks) = std::sync::mpsc::sync_channel::<Result<Chunk, String>>(1);
     let (recycle, spare) = std::sync::mpsc::channel::<Chunk>();
     // The reader is not joined: on an error the command ends while it may still wait for input.
-    {
-        std::thread::spawn(move || {
-            let mut r = ChunkReader::new(reader);
-            loop {
-                let mut c = spare.try_recv().unwrap_or_default();
-                match r.next_chunk(&mut c, CHUNK_LINES, CHUNK_BYTES) {
-                    Ok(true) => {
-                        if to_eval.send(Ok(c)).is_err() {
-                            return;
-                        }
-                    }
-                    Ok(false) => return,
-                    Err(e) => {
-                        let _ = to_eval.send(Err(e));
+    std::thread::spawn(move || {
+        let mut r = ChunkReader::new(reader);
+        loop {
+            let mut c = spare.try_recv().unwrap_or_default();
+            match r.next_chunk(&mut c, CHUNK_LINES, CHUNK_BYTES) {
+                Ok(true) => {
+                    if to_eval.send(Ok(c)).is_err() {
                         return;
                     }
                 }
-            }
-        });
-    }
-    {
-        let mut out = common::stdout();
-        for chunk in chunks {
-            let chunk = chunk.map_err(|e| anyhow!("pairs {name} {e}"))?;
-            // Pieces of lines, each printed into one buffer (no allocation a line); a piece that
-            // meets a bad line keeps the output before it and the error.
-            let pieces: Vec<(Vec<u8>, Option<String>)> = (0..chunk.len())
-                .into_par_iter()
-                .step_by(PIECE_LINES)
-                .map(|start| {
-                    let mut buf = Vec::with_capacity(PIECE_LINES * 48);
-                    for k in start..(start + PIECE_LINES).min(chunk.len()) {
-                        match chunk.parse(k) {
-                            Ok(None) => {}
-                            Ok(Some((wo, wi))) => {
-                                let f = bsdf.f(wo, wi, mode);
-                                let (r, g, b) = (Num(f[0]), Num(f[1]), Num(f[2]));
-                                let _ = if a.pdf {
-                                    writeln!(buf, "{r} {g} {b} {}", Num(bsdf.pdf(wo, wi)))
-                                } else {
-                                    writeln!(buf, "{r} {g} {b}")
-                                };
-                            }
-                            Err(e) => return (buf, Some(e)),
-                        }
-                    }
-                    (buf, None)
-                })
-                .collect();
-            for (buf, error) in pieces {
-                out.write_all(&buf)?;
-                if let Some(e) = error {
-                    out.flush()?;
-                    return Err(anyhow!("pairs {name} {e}"));
+                Ok(false) => return,
+                Err(e) => {
+                    let _ = to_eval.send(Err(e));
+                    return;
                 }
             }
-            out.flush()?;
-            let _ = recycle.send(chunk);
         }
-        common::flush(out)
+    });
+    let mut out = common::stdout();
+    for chunk in chunks {
+        let chunk = chunk.map_err(|e| anyhow!("pairs {name} {e}"))?;
+        // Pieces of lines, each printed into one buffer (no allocation a line); a piece that
+        // meets a bad line keeps the output before it and the error.
+        let pieces: Vec<(Vec<u8>, Option<String>)> = (0..chunk.len())
+            .into_par_iter()
+            .step_by(PIECE_LINES)
+            .map(|start| {
+                let mut buf = Vec::with_capacity(PIECE_LINES * 48);
+                for k in start..(start + PIECE_LINES).min(chunk.len()) {
+                    match chunk.parse(k) {
+                        Ok(None) => {}
+                        Ok(Some((wo, wi))) => {
+                            let f = bsdf.f(wo, wi, mode);
+                            let (r, g, b) = (Num(f[0]), Num(f[1]), Num(f[2]));
+                            let _ = if a.pdf {
+                                writeln!(buf, "{r} {g} {b} {}", Num(bsdf.pdf(wo, wi)))
+                            } else {
+                                writeln!(buf, "{r} {g} {b}")
+                            };
+                        }
+                        Err(e) => return (buf, Some(e)),
+                    }
+                }
+                (buf, None)
+            })
+            .collect();
+        for (buf, error) in pieces {
+            out.write_all(&buf)?;
+            if let Some(e) = error {
+                out.flush()?;
+                return Err(anyhow!("pairs {name} {e}"));
+            }
+        }
+        out.flush()?;
+        let _ = recycle.send(chunk);
     }
+    common::flush(out)
 }

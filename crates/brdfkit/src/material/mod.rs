@@ -104,6 +104,11 @@ pub struct MixComponentDesc {
     pub bsdf: MaterialDesc,
 }
 
+/// The largest TOML description: 1 MiB. The TOML parser takes up to 100 bytes of memory a byte
+/// of text (1.6 GB for 16 MiB of `[1,1,...]`); the largest description of the schema is a few
+/// hundred kilobytes.
+pub const TOML_BYTES: u64 = 1 << 20;
+
 /// The most BxDFs a material may have, over all its (nested) mixes.
 pub const MAX_COMPONENTS: usize = 64;
 
@@ -135,6 +140,16 @@ impl MaterialDesc {
     /// objects, `[[components]]` arrays for mixes).
     pub fn from_toml_str(text: &str) -> Result<MaterialDesc, DescError> {
         let text = crate::fileio::skip_bom(text);
+        if text.len() as u64 > TOML_BYTES {
+            return Err(err(
+                "",
+                format!(
+                    "a TOML description is at most {} (its parser needs up to 100 times that in memory; JSON may hold {})",
+                    crate::fileio::size(TOML_BYTES),
+                    crate::fileio::size(crate::fileio::DESCRIPTION_BYTES)
+                ),
+            ));
+        }
         let v: toml::Value = toml::from_str(text).map_err(|e| err("", toml_error(text, &e)))?;
         if !checked::toml_within_limits(&v) {
             return Err(err("", format!("more than {} values: no description holds that many", checked::MAX_VALUES)));
@@ -294,8 +309,8 @@ pub fn load_material(arg: &str) -> Result<LoadedMaterial, DescError> {
             format!("unknown material '{arg}': not a built-in name (brdfkit list --materials) nor a file"),
         ));
     }
-    let text = crate::fileio::read_text_capped(path, crate::fileio::DESCRIPTION_BYTES, "material file")
-        .map_err(|e| err("", e))?;
+    let text = crate::fileio::read_text_capped(path, crate::fileio::DESCRIPTION_BYTES)
+        .map_err(|e| err("", e.describe("material file", path)))?;
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
     let desc = match ext.as_deref() {
         Some("toml") => MaterialDesc::from_toml_str(&text),

@@ -142,7 +142,7 @@ fn replaceable(dir: &Path) -> Result<(), MeasuredError> {
             format!("{why}; synth replaces its folder whole: give a new or empty folder, or one it wrote"),
         )
     };
-    let manifest = crate::fileio::read_text_capped(&dir.join("manifest.json"), 64 << 20, "manifest")
+    let manifest = crate::fileio::read_text_capped(&dir.join("manifest.json"), 64 << 20)
         .map_err(|_| refuse("holds files and no manifest.json of a set written by synth"))?;
     let v: Value = serde_json::from_str(&manifest).map_err(|_| refuse("its manifest.json is not valid JSON"))?;
     if v["generator"] != "brdfkit synth" {

@@ -202,7 +202,7 @@ pub enum SpectrumError {
         crate::text::number(*.previous)
     )]
     NotIncreasing { index: usize, value: f64, previous: f64 },
-    #[error("{reason}")]
+    #[error("{file}: {reason}")]
     Unreadable { file: String, reason: String },
     #[error("{file}: no data: the file holds only blank lines and comments")]
     EmptyFile { file: String },
@@ -437,8 +437,8 @@ impl SampledSpectrum {
         let path = path.as_ref();
         let file = path.display().to_string();
         // Bounded as every reader of brdfkit: a spectrum file is a few kilobytes.
-        let bytes = crate::fileio::read_capped(path, SPD_BYTES, "spectrum file")
-            .map_err(|reason| SpectrumError::Unreadable { file: file.clone(), reason })?;
+        let bytes = crate::fileio::read_capped(path, SPD_BYTES)
+            .map_err(|e| SpectrumError::Unreadable { file: file.clone(), reason: e.problem("spectrum file") })?;
         let text = String::from_utf8_lossy(&bytes);
         Self::from_spd_str(&text, &file)
     }
