@@ -115,6 +115,17 @@ fn endless_and_huge_inputs_are_refused_at_once() {
 // ---------------------------------------------------------------------------------------------
 // 2. eval streams
 
+/// `eval ggx-gold --pairs -` with every stream piped.
+fn spawn_eval_of_stdin() -> Child {
+    bin()
+        .args(["eval", "ggx-gold", "--pairs", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 /// The peak resident memory of a running process, in bytes (Linux).
 fn peak_rss(pid: u32) -> Option<u64> {
     let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
@@ -125,13 +136,7 @@ fn peak_rss(pid: u32) -> Option<u64> {
 #[test]
 fn eval_streams_in_bounded_memory() {
     let n = 3_000_000usize;
-    let mut child = bin()
-        .args(["eval", "ggx-gold", "--pairs", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_eval_of_stdin();
     let mut stdout = child.stdout.take().unwrap();
     let counter = std::thread::spawn(move || {
         let mut lines = 0usize;
@@ -166,13 +171,7 @@ fn eval_streams_in_bounded_memory() {
 
 #[test]
 fn eval_returns_at_once_when_its_reader_closes() {
-    let mut child = bin()
-        .args(["eval", "ggx-gold", "--pairs", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_eval_of_stdin();
     let mut stdin = child.stdin.take().unwrap();
     // An endless writer, as `yes ... |`.
     let writer = std::thread::spawn(move || {

@@ -33,7 +33,7 @@ pub struct Args {
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let mapping = Mapping::from_name(&a.mapping)
         .ok_or_else(|| anyhow!("--mapping '{}': must be one of {}", a.mapping, Mapping::NAMES.join(", ")))?;
-    super::check_out_dir(&a.out, &[])?;
+    crate::common::check_output(&a.out, &[])?;
     let src = Source::open(&a.source, &a.exclude).map_err(|e| anyhow!("{e}"))?;
     let opts = BuildOptions { mapping, components: a.components, embed: a.embed.map(EmbedOptions::new) };
     if let Some(d) = a.embed

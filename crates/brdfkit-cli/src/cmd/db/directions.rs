@@ -38,7 +38,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.candidates < a.n {
         return Err(anyhow!("--candidates must be at least --n ({}), got {}", a.n, a.candidates));
     }
-    super::check_out_dir(&a.out, &[])?;
+    crate::common::check_output(&a.out, &[])?;
     let p = sparse::propose(&model, a.n, k, a.lambda, a.candidates, a.seed).map_err(|e| anyhow!("{e}"))?;
     let mut text = String::from(
         "# wi_x,wi_y,wi_z,wo_x,wo_y,wo_z: measurement directions (bin centres) from brdfkit db directions\n",

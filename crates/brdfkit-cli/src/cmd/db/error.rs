@@ -26,7 +26,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
     if let Some(p) = &a.plot {
-        super::check_out_dir(p, &[])?;
+        crate::common::check_output(p, &[])?;
         let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
         if ext != "png" && ext != "svg" {
             return Err(anyhow!("--plot '{}' must end in .png or .svg", p.display()));

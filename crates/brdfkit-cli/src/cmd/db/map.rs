@@ -30,7 +30,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    super::check_out_dir(&a.out, &[])?;
+    crate::common::check_output(&a.out, &[])?;
     if a.out.extension().and_then(|e| e.to_str()) != Some("png") {
         return Err(anyhow!("--out '{}' must end in .png", a.out.display()));
     }

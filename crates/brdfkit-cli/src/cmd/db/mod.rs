@@ -94,11 +94,6 @@ pub fn read_table(path: &str) -> Result<brdfkit::measured::MerlTable> {
     brdfkit::measured::MerlTable::read(Path::new(path)).map_err(|e| anyhow!("{e}"))
 }
 
-/// Before the work: the output can be written (`common::check_output`) and is none of `inputs`.
-pub fn check_out_dir(out: &Path, inputs: &[&Path]) -> Result<()> {
-    crate::common::check_output(out, inputs)
-}
-
 /// `--components K` against a model: 1..=K.
 pub fn components(model: &Model, k: Option<usize>) -> Result<usize> {
     match k {

@@ -53,13 +53,13 @@ pub fn run(a: Args) -> Result<()> {
         return Err(anyhow!("--amount must be a finite number"));
     }
     if let Some(s) = &a.sweep {
-        super::check_out_dir(s, &[])?;
+        crate::common::check_output(s, &[])?;
         if s.extension().and_then(|e| e.to_str()) != Some("png") {
             return Err(anyhow!("--sweep '{}' must end in .png", s.display()));
         }
     }
     if a.steps == 1 {
-        super::check_out_dir(&a.out, &[])?;
+        crate::common::check_output(&a.out, &[])?;
     } else if a.out.exists() && !a.out.is_dir() {
         return Err(anyhow!("--out '{}' must be a folder with --steps {}", a.out.display(), a.steps));
     }

@@ -43,7 +43,7 @@ pub fn run(a: Args) -> Result<()> {
     let k = super::components(&model, a.components)?;
     let mut inputs = vec![std::path::Path::new(&a.model)];
     inputs.extend([&a.table, &a.coords, &a.samples].into_iter().flatten().map(std::path::Path::new));
-    super::check_out_dir(&a.out, &inputs)?;
+    crate::common::check_output(&a.out, &inputs)?;
     let mut w = common::stdout();
     let coords: Vec<f64> = match (&a.table, &a.coords, &a.samples) {
         (Some(t), None, None) => {

@@ -29,7 +29,7 @@ pub struct Args {
 
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    super::check_out_dir(&a.out, &[])?;
+    crate::common::check_output(&a.out, &[])?;
     if a.components == 0 || a.components > model.rank() {
         return Err(anyhow!("--components must be in [1, {}], got {}", model.rank(), a.components));
     }
