@@ -365,6 +365,17 @@ def test_description_errors_match_the_command_line(cli, desc):
     assert raises("", brdfkit.Material, json.dumps(desc)) == want
 
 
+def test_quoted_input_is_escaped_and_cut_as_on_the_command_line(cli):
+    # An ESC sequence, a NUL and a newline in a model name, and a name of 5000 characters.
+    for desc in [{"type": "lamb\x1b[2Jert\x00ian\nx"}, {"type": "y" * 5000}]:
+        want = cli_error(cli, "eval", json.dumps(desc), "--pairs", "-")
+        got = raises("", brdfkit.Material, desc)
+        assert got == want
+        assert not any(ord(c) < 32 for c in got), repr(got)
+        assert len(got) <= 1003, len(got)
+    assert "\\u{1b}" in raises("", brdfkit.Material, {"type": "a\x1bb"})
+
+
 def test_file_errors_match_the_command_line(cli, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('type = "lambertian"\nreflectance = "red"\n')

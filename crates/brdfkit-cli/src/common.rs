@@ -38,32 +38,7 @@ pub fn install_panic_hook() {
     }));
 }
 
-/// A message as one line fit for a terminal: whitespace runs become one space, every other
-/// control character (NUL, ESC, ...) is escaped, and the line is cut at [`MAX_MESSAGE_CHARS`], so
-/// that no input quoted in an error reaches the terminal raw or at length.
-pub fn one_line(s: &str) -> String {
-    let mut out = String::new();
-    for (n, word) in s.split_whitespace().enumerate() {
-        if n > 0 {
-            out.push(' ');
-        }
-        for c in word.chars() {
-            if c.is_control() {
-                out.extend(c.escape_default());
-            } else {
-                out.push(c);
-            }
-        }
-        if out.chars().count() > MAX_MESSAGE_CHARS {
-            out = out.chars().take(MAX_MESSAGE_CHARS).collect::<String>() + "...";
-            break;
-        }
-    }
-    out
-}
-
-/// The longest error line printed, in characters.
-pub const MAX_MESSAGE_CHARS: usize = 1000;
+pub use brdfkit::text::one_line;
 
 /// On SIGINT or SIGTERM, remove every temporary file and folder of the process
 /// (`brdfkit::fileio::remove_temporaries`) and end as the signal would (exit status 130 or 143 in
@@ -91,6 +66,18 @@ pub fn install_signal_handlers() {}
 /// and is not the same file as one of `inputs` (through links too).
 pub fn check_output(out: &Path, inputs: &[&Path]) -> Result<()> {
     brdfkit::fileio::check_output(out, inputs).map_err(|e| anyhow!("{e}"))
+}
+
+/// [`check_output`] for an output whose format is its extension: `out` must end in one of
+/// `exts` (any case), else "WHAT 'OUT' must end in .A or .B". Returns the extension, lowercase.
+pub fn check_output_as(out: &Path, what: &str, exts: &[&str], inputs: &[&Path]) -> Result<String> {
+    let ext = out.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+    if !exts.contains(&ext.as_str()) {
+        let list: Vec<String> = exts.iter().map(|e| format!(".{e}")).collect();
+        return Err(anyhow!("{what} '{}' must end in {}", out.display(), list.join(" or ")));
+    }
+    check_output(out, inputs)?;
+    Ok(ext)
 }
 
 /// The files a material description reads (its own file, measured data, spectra): the inputs an

@@ -66,10 +66,8 @@ impl IntoResponse for ApiError {
     }
 }
 
-/// Collapse whitespace (serde's messages may span lines).
-pub fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
+/// One line (serde's messages may span lines), control characters escaped, cut when long.
+pub use brdfkit::text::one_line;
 
 /// A JSON body, read within the body limit and parsed by serde_json; every failure is an
 /// `ApiError` (413 for an oversized body, 400 naming the problem for anything else, whatever

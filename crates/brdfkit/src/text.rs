@@ -45,6 +45,37 @@ pub fn number(v: f64) -> String {
     }
 }
 
+/// The longest message line [`one_line`] gives, in characters.
+pub const MAX_MESSAGE_CHARS: usize = 1000;
+
+/// A message as one line: runs of whitespace (newlines included) become one space, every other
+/// control character (NUL, ESC, ...) is escaped, and the line is cut at [`MAX_MESSAGE_CHARS`]
+/// with "...". What every front end (the command line, Python's `ValueError`, the explorer's
+/// JSON errors) does with a message before showing it.
+pub fn one_line(s: &str) -> String {
+    let mut out = String::new();
+    let mut chars = 0;
+    for word in s.split_whitespace() {
+        if chars > 0 {
+            out.push(' ');
+            chars += 1;
+        }
+        for c in word.chars() {
+            if chars >= MAX_MESSAGE_CHARS {
+                out.push_str("...");
+                return out;
+            }
+            if c.is_control() {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+            chars += 1;
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,6 +86,16 @@ mod tests {
         assert_eq!(excerpt("a\u{1b}[31mb\0"), "a\\u{1b}[31mb\\u{0}");
         let long = "x".repeat(1000);
         assert_eq!(excerpt(&long).chars().count(), EXCERPT_CHARS + 3);
+    }
+
+    #[test]
+    fn messages_are_one_short_escaped_line() {
+        assert_eq!(one_line("a\n  b\tc"), "a b c");
+        assert_eq!(one_line("x\u{1b}[2Jy\0"), "x\\u{1b}[2Jy\\u{0}");
+        let long = "word ".repeat(1000);
+        let cut = one_line(&long);
+        assert!(cut.ends_with("...") && cut.chars().count() == MAX_MESSAGE_CHARS + 3, "{}", cut.len());
+        assert_eq!(one_line(""), "");
     }
 
     #[test]

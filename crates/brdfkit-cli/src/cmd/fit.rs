@@ -63,14 +63,11 @@ fn max_samples(s: &str) -> Result<usize, String> {
 }
 
 fn check_out(a: &Args, p: &Path, ext: &str, what: &str) -> Result<()> {
-    if p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() != Some(ext) {
-        return Err(anyhow!("{what} '{}' must end in .{ext}", p.display()));
-    }
     let mut inputs = vec![std::path::PathBuf::from(&a.data)];
     inputs.extend(a.model.as_ref().map(std::path::PathBuf::from));
     inputs.extend(common::material_inputs(&a.data));
     let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
-    common::check_output(p, &inputs)
+    common::check_output_as(p, what, &[ext], &inputs).map(|_| ())
 }
 
 pub fn run(a: Args) -> Result<()> {

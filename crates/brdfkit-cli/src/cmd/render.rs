@@ -218,13 +218,8 @@ impl Lighting {
 /// Fail early, before a long render, when the output cannot be written: an unknown extension,
 /// a folder, a missing or read-only folder, or the same file as one of `inputs`.
 pub fn check_output(path: &Path, allowed: &[&str], inputs: &[PathBuf]) -> Result<()> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
-    if !allowed.contains(&ext.as_str()) {
-        let list: Vec<String> = allowed.iter().map(|a| format!(".{a}")).collect();
-        return Err(anyhow!("output '{}' must end in {}", path.display(), list.join(" or ")));
-    }
     let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
-    common::check_output(path, &inputs)
+    common::check_output_as(path, "output", allowed, &inputs).map(|_| ())
 }
 
 /// Run `work` (given a counter of finished tiles, `total` in all), showing a progress bar with

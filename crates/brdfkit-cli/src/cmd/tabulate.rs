@@ -38,14 +38,11 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let out = Path::new(&a.out);
-    let ext = out.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
-    if ext != "binary" {
-        return Err(anyhow!("--out '{}' must end in .binary: tabulate writes MERL tables only", a.out));
-    }
     let mut inputs: Vec<std::path::PathBuf> = a.samples.iter().map(std::path::PathBuf::from).collect();
     inputs.extend(a.material.iter().flat_map(|m| common::material_inputs(m)));
     let input_paths: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
-    common::check_output(out, &input_paths)?;
+    // Tabulate writes MERL tables only.
+    common::check_output_as(out, "--out", &["binary"], &input_paths)?;
     let dir = brdfkit::fileio::folder_of(out);
     // The report: `key: value` lines on stderr (unless --quiet), or one JSON object on stdout.
     let report: serde_json::Value = match (&a.material, &a.samples) {

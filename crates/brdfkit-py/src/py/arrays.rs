@@ -1,6 +1,7 @@
 //! numpy arrays in: rows of 3 (or `width`) numbers, float32 or float64, any strides, a single
 //! row broadcast against many; and the checks that name the argument.
 
+use super::value_error;
 use numpy::ndarray::{ArrayView2, Axis, Ix2};
 use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods,
@@ -40,25 +41,25 @@ pub fn input<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, name: &'static str, wi
             let a = py
                 .import("numpy")?
                 .call_method1("asarray", (x, "float64"))
-                .map_err(|e| PyValueError::new_err(format!("{want}: {e}")))?;
-            a.cast_into::<PyUntypedArray>().map_err(|_| PyValueError::new_err(want.clone()))?
+                .map_err(|e| value_error(format!("{want}: {e}")))?;
+            a.cast_into::<PyUntypedArray>().map_err(|_| value_error(want.clone()))?
         }
     };
     let shape = arr.shape().to_vec();
     let rows = match shape.as_slice() {
         [w] if *w == width => 1,
         [n, w] if *w == width => *n,
-        _ => return Err(PyValueError::new_err(format!("{want}, got shape {}", shape_text(&shape)))),
+        _ => return Err(value_error(format!("{want}, got shape {}", shape_text(&shape)))),
     };
     let dt = arr.dtype();
     let held = if dt.is_equiv_to(&numpy::dtype::<f32>(py)) {
         let a = arr.cast::<PyArrayDyn<f32>>()?;
-        Held::F32(a.try_readonly().map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?)
+        Held::F32(a.try_readonly().map_err(|e| value_error(format!("{name}: {e}")))?)
     } else if dt.is_equiv_to(&numpy::dtype::<f64>(py)) {
         let a = arr.cast::<PyArrayDyn<f64>>()?;
-        Held::F64(a.try_readonly().map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?)
+        Held::F64(a.try_readonly().map_err(|e| value_error(format!("{name}: {e}")))?)
     } else {
-        return Err(PyValueError::new_err(format!("{name} must be float32 or float64, got dtype {dt}")));
+        return Err(value_error(format!("{name} must be float32 or float64, got dtype {dt}")));
     };
     Ok(Input { held, rows, name, width })
 }
@@ -163,7 +164,7 @@ pub fn broadcast(inputs: &[&Input<'_>]) -> PyResult<usize> {
                 by = Some(i);
             }
             Some(b) if i.rows != n => {
-                return Err(PyValueError::new_err(format!(
+                return Err(value_error(format!(
                     "{} has {} rows and {} has {}: they must have the same number of rows, or one of them a single row",
                     b.name, b.rows, i.name, i.rows
                 )));
@@ -192,7 +193,7 @@ fn bad_direction(src: &Src, name: &str, n: usize) -> Option<PyErr> {
         let v = src.row64(k);
         if let Some(p) = direction_problem(v) {
             let at = if src.one { name.to_string() } else { format!("{name}[{k}]") };
-            return Some(PyValueError::new_err(format!("{at} {p} (got [{}, {}, {}])", v[0], v[1], v[2])));
+            return Some(value_error(format!("{at} {p} (got [{}, {}, {}])", v[0], v[1], v[2])));
         }
     }
     None
@@ -202,5 +203,5 @@ fn bad_direction(src: &Src, name: &str, n: usize) -> Option<PyErr> {
 pub fn bad_directions(srcs: &[(&Src, &str)], n: usize) -> PyErr {
     srcs.iter()
         .find_map(|(s, name)| bad_direction(s, name, n))
-        .unwrap_or_else(|| PyValueError::new_err("a direction is not finite or has zero length"))
+        .unwrap_or_else(|| value_error("a direction is not finite or has zero length"))
 }

@@ -36,7 +36,7 @@ fn table_of(obj: &Bound<'_, PyAny>) -> PyResult<(Arc<brdfkit::measured::MerlTabl
         let t = t.get();
         return Ok((t.table.clone(), t.path.clone().unwrap_or_else(|| "a MerlTable in memory".into())));
     }
-    let p: PathBuf = obj.extract().map_err(|_| PyValueError::new_err("table must be a MerlTable or a .binary path"))?;
+    let p: PathBuf = obj.extract().map_err(|_| value_error("table must be a MerlTable or a .binary path"))?;
     let t = brdfkit::measured::MerlTable::read(&p).map_err(value_error)?;
     Ok((Arc::new(t), p.display().to_string()))
 }
@@ -45,8 +45,8 @@ impl DbModel {
     fn k(&self, components: Option<usize>) -> PyResult<usize> {
         match components {
             None => Ok(self.model.k),
-            Some(0) => Err(PyValueError::new_err("components must be at least 1")),
-            Some(k) if k > self.model.k => Err(PyValueError::new_err(format!(
+            Some(0) => Err(value_error("components must be at least 1")),
+            Some(k) if k > self.model.k => Err(value_error(format!(
                 "components {k}: the model keeps {} components (rebuild with more)",
                 self.model.k
             ))),
@@ -128,25 +128,17 @@ impl DbModel {
     fn reconstruct(&self, coords: Vec<f64>, embedded: bool) -> PyResult<MerlTable> {
         let model = &self.model;
         if !coords.iter().all(|c| c.is_finite()) {
-            return Err(PyValueError::new_err("coords must be finite numbers"));
+            return Err(value_error("coords must be finite numbers"));
         }
         let c = if embedded {
             let e = model.embedding.as_ref().ok_or_else(|| self.no_embedding())?;
             if coords.len() != e.dim {
-                return Err(PyValueError::new_err(format!(
-                    "{} coordinates, the embedding has {}",
-                    coords.len(),
-                    e.dim
-                )));
+                return Err(value_error(format!("{} coordinates, the embedding has {}", coords.len(), e.dim)));
             }
             e.decode(&coords)
         } else {
             if coords.is_empty() || coords.len() > model.k {
-                return Err(PyValueError::new_err(format!(
-                    "{} coordinates, the model has 1 to {}",
-                    coords.len(),
-                    model.k
-                )));
+                return Err(value_error(format!("{} coordinates, the model has 1 to {}", coords.len(), model.k)));
             }
             coords
         };
@@ -186,13 +178,13 @@ impl DbModel {
     ) -> PyResult<Bound<'py, PyAny>> {
         let k = self.k(components)?;
         if n == 0 || n > 100_000 {
-            return Err(PyValueError::new_err(format!("n must be in [1, 100000], got {n}")));
+            return Err(value_error(format!("n must be in [1, 100000], got {n}")));
         }
         if !(lambda_ > 0.0 && lambda_.is_finite()) {
-            return Err(PyValueError::new_err(format!("lambda_ must be a positive number, got {lambda_}")));
+            return Err(value_error(format!("lambda_ must be a positive number, got {lambda_}")));
         }
         if candidates < n || candidates > 1_000_000 {
-            return Err(PyValueError::new_err(format!("candidates must be in [n, 1000000], got {candidates}")));
+            return Err(value_error(format!("candidates must be in [n, 1000000], got {candidates}")));
         }
         let model = &self.model;
         let p = py.detach(|| sparse::propose(model, n, k, lambda_, candidates, seed)).map_err(value_error)?;
@@ -211,9 +203,9 @@ impl DbModel {
     #[pyo3(signature = (dims = vec![5, 10, 15], random = 100, seed = 0))]
     fn compare<'py>(&self, py: Python<'py>, dims: Vec<usize>, random: usize, seed: u64) -> PyResult<Bound<'py, PyAny>> {
         let model = &self.model;
-        check_dims(model, &dims).map_err(|e| PyValueError::new_err(format!("dims: {e}")))?;
+        check_dims(model, &dims).map_err(|e| value_error(format!("dims: {e}")))?;
         if random > 100_000 {
-            return Err(PyValueError::new_err(format!("random must be at most 100000, got {random}")));
+            return Err(value_error(format!("random must be at most 100000, got {random}")));
         }
         let (loo, validity) = py
             .detach(|| {
@@ -245,7 +237,7 @@ impl DbModel {
         spp: usize,
     ) -> PyResult<()> {
         if out.extension().and_then(|e| e.to_str()) != Some("png") {
-            return Err(PyValueError::new_err(format!("out '{}' must end in .png", out.display())));
+            return Err(value_error(format!("out '{}' must end in .png", out.display())));
         }
         for (name, v, lo, hi) in [
             ("width", width, 200, 8000),
@@ -254,7 +246,7 @@ impl DbModel {
             ("spp", spp, 1, 1 << 16),
         ] {
             if !(lo..=hi).contains(&v) {
-                return Err(PyValueError::new_err(format!("{name} must be in [{lo}, {hi}], got {v}")));
+                return Err(value_error(format!("{name} must be in [{lo}, {hi}], got {v}")));
             }
         }
         let model = &self.model;
@@ -279,15 +271,11 @@ impl DbModel {
     ) -> PyResult<Traits> {
         let model = &self.model;
         if components == 0 || components > model.rank() {
-            return Err(PyValueError::new_err(format!(
-                "components must be in [1, {}], got {components}",
-                model.rank()
-            )));
+            return Err(value_error(format!("components must be in [1, {}], got {components}", model.rank())));
         }
         let name = labels.display().to_string();
-        let text = std::fs::read_to_string(&labels).map_err(|e| {
-            PyValueError::new_err(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e)))
-        })?;
+        let text = std::fs::read_to_string(&labels)
+            .map_err(|e| value_error(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e))))?;
         let labels = Labels::parse(&text, &name, model, custom_traits).map_err(value_error)?;
         let set =
             py.detach(|| TraitSet::train(model, &labels, components, c, &Progress::none())).map_err(value_error)?;
@@ -343,12 +331,10 @@ impl DbModel {
                 model.project_mapped(&model.map(&rho), model.k).map_err(value_error)?
             }
             (None, Some(m)) => {
-                let i = model
-                    .index_of(m)
-                    .ok_or_else(|| PyValueError::new_err(format!("material '{m}' is not in the model")))?;
+                let i = model.index_of(m).ok_or_else(|| value_error(format!("material '{m}' is not in the model")))?;
                 model.coords_of(i)[..model.k].to_vec()
             }
-            _ => return Err(PyValueError::new_err("give a table or a material name to start from, not both")),
+            _ => return Err(value_error("give a table or a material name to start from, not both")),
         };
         let out = py.detach(|| navigate(model, &set, t, &start, amount, steps, manifold)).map_err(value_error)?;
         let step = py.import("brdfkit._types")?.getattr("NavigationStep")?;
@@ -378,7 +364,7 @@ impl DbModel {
 
 impl DbModel {
     fn no_embedding(&self) -> PyErr {
-        PyValueError::new_err(format!(
+        value_error(format!(
             "'{}' has no embedding (build it with embed=D)",
             self.path.as_deref().unwrap_or("the model")
         ))
@@ -410,9 +396,8 @@ impl Traits {
     #[staticmethod]
     fn load(path: PathBuf, model: &DbModel) -> PyResult<Traits> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            PyValueError::new_err(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e)))
-        })?;
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| value_error(format!("cannot read '{name}': {}", brdfkit::material::io_reason(&e))))?;
         let set = TraitSet::parse(&text, &name, &model.model).map_err(value_error)?;
         Ok(Traits { set, model: model.model.clone() })
     }
@@ -472,17 +457,16 @@ pub fn build(
     embed: Option<usize>,
     exclude: Vec<String>,
 ) -> PyResult<DbModel> {
-    let mapping = Mapping::from_name(mapping).ok_or_else(|| {
-        PyValueError::new_err(format!("mapping '{mapping}': must be one of {}", Mapping::NAMES.join(", ")))
-    })?;
+    let mapping = Mapping::from_name(mapping)
+        .ok_or_else(|| value_error(format!("mapping '{mapping}': must be one of {}", Mapping::NAMES.join(", "))))?;
     if components == 0 {
-        return Err(PyValueError::new_err("components must be at least 1"));
+        return Err(value_error("components must be at least 1"));
     }
     let src = Source::open(&source, &exclude).map_err(value_error)?;
     if let Some(d) = embed
         && (d == 0 || d > components.min(src.len() - 1) || d + 2 > src.len())
     {
-        return Err(PyValueError::new_err(format!(
+        return Err(value_error(format!(
             "embed {d}: must be in [1, {}] for {} tables and {} components",
             components.min(src.len() - 1).min(src.len().saturating_sub(2)),
             src.len(),

@@ -24,19 +24,19 @@ fn data_of(obj: &Bound<'_, PyAny>) -> PyResult<Data> {
         match (&m.arg, &m.table) {
             (Some(a), _) => Data::load(a),
             (None, Some(t)) => Data::from_table(t, &m.source),
-            (None, None) => return Err(PyValueError::new_err("data: this material cannot be fitted to")),
+            (None, None) => return Err(value_error("data: this material cannot be fitted to")),
         }
     } else if let Ok(t) = obj.cast::<MerlTable>() {
         from_table(t.get())
     } else if let Ok(s) = obj.cast::<PyString>() {
         Data::load(&s.extract::<String>()?)
     } else if obj.cast::<PyDict>().is_ok() {
-        Data::load(&py_to_json(obj).map_err(|e| PyValueError::new_err(format!("data: {e}")))?)
+        Data::load(&py_to_json(obj).map_err(|e| value_error(format!("data: {e}")))?)
     } else if obj.hasattr("__fspath__")? {
         let p: String = obj.py().import("os")?.call_method1("fspath", (obj,))?.extract()?;
         Data::load(&p)
     } else {
-        return Err(PyValueError::new_err(format!(
+        return Err(value_error(format!(
             "data must be a path, a description dict or JSON string, a Material or a MerlTable, got {}",
             obj.get_type().name()?
         )));
@@ -71,14 +71,14 @@ pub fn fit<'py>(
     if let Some(p) = &report
         && p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() != Some("png")
     {
-        return Err(PyValueError::new_err(format!("report '{}' must end in .png", p.display())));
+        return Err(value_error(format!("report '{}' must end in .png", p.display())));
     }
     let template = if let Ok(s) = template.cast::<PyString>() {
         s.extract::<String>()?
     } else if template.cast::<PyDict>().is_ok() {
-        py_to_json(template).map_err(|e| PyValueError::new_err(format!("template: {e}")))?
+        py_to_json(template).map_err(|e| value_error(format!("template: {e}")))?
     } else {
-        return Err(PyValueError::new_err("template must be a built-in name, a description dict or JSON string"));
+        return Err(value_error("template must be a built-in name, a description dict or JSON string"));
     };
     let template = Template::load(&template).map_err(value_error)?;
     let data = data_of(data)?;
@@ -92,14 +92,13 @@ pub fn fit<'py>(
 
 /// The fitter's options from the arguments `fit` and `fit_all` share.
 fn options(metric: &str, starts: usize, seed: u64, max_samples: usize) -> PyResult<FitOptions> {
-    let metric = Metric::from_name(metric).ok_or_else(|| {
-        PyValueError::new_err(format!("metric must be one of {}, got '{metric}'", Metric::NAMES.join(", ")))
-    })?;
+    let metric = Metric::from_name(metric)
+        .ok_or_else(|| value_error(format!("metric must be one of {}, got '{metric}'", Metric::NAMES.join(", "))))?;
     if starts > 1000 {
-        return Err(PyValueError::new_err(format!("starts must be at most 1000, got {starts}")));
+        return Err(value_error(format!("starts must be at most 1000, got {starts}")));
     }
     if max_samples != 0 && max_samples < 64 {
-        return Err(PyValueError::new_err(format!("max_samples must be 0 (all) or at least 64, got {max_samples}")));
+        return Err(value_error(format!("max_samples must be 0 (all) or at least 64, got {max_samples}")));
     }
     Ok(FitOptions { metric, random_starts: starts, seed, fit_samples: max_samples, ..Default::default() })
 }

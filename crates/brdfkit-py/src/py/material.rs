@@ -34,9 +34,9 @@ fn output<'py, T: super::pool::Pooled>(
         // Every element is written before the array is returned (or it is dropped).
         None => super::pool::new_array::<T>(py, shape),
         Some(o) => {
-            let a = o.cast::<PyArrayDyn<T>>().map_err(|_| PyValueError::new_err(want()))?;
+            let a = o.cast::<PyArrayDyn<T>>().map_err(|_| value_error(want()))?;
             if a.shape() != shape || !a.is_c_contiguous() {
-                return Err(PyValueError::new_err(want()));
+                return Err(value_error(want()));
             }
             Ok(a.clone())
         }
@@ -71,8 +71,8 @@ fn filled<'py, T: super::pool::Pooled>(
     bad: impl FnOnce() -> PyErr,
 ) -> PyResult<Bound<'py, PyAny>> {
     let arr = output::<T>(py, out, shape)?;
-    let mut rw = arr.try_readwrite().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-    let o = rw.as_slice_mut().map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+    let mut rw = arr.try_readwrite().map_err(|e| value_error(format!("out: {e}")))?;
+    let o = rw.as_slice_mut().map_err(|e| value_error(format!("out: {e}")))?;
     if !py.detach(|| fill(o)) {
         return Err(bad());
     }
@@ -84,7 +84,7 @@ pub fn parse_mode(mode: &str) -> PyResult<TransportMode> {
     match mode {
         "radiance" => Ok(TransportMode::Radiance),
         "importance" => Ok(TransportMode::Importance),
-        _ => Err(PyValueError::new_err(format!("mode must be 'radiance' or 'importance', got '{mode}'"))),
+        _ => Err(value_error(format!("mode must be 'radiance' or 'importance', got '{mode}'"))),
     }
 }
 
@@ -181,10 +181,10 @@ impl Material {
         } else if let Some(p) = fspath(obj)? {
             p
         } else if obj.cast::<PyDict>().is_ok() {
-            let text = py_to_json(obj).map_err(|e| PyValueError::new_err(format!("the description: {e}")))?;
+            let text = py_to_json(obj).map_err(|e| value_error(format!("the description: {e}")))?;
             return Material::from_arg(&text);
         } else {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_error(format!(
                 "a material is a dict, a JSON string, a .json/.toml path, a measured-data path, a MerlTable or a \
                  Material, got {}",
                 obj.get_type().name()?
@@ -225,7 +225,7 @@ impl Material {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         match &self.desc {
             Some(d) => json_to_py(py, &d.to_value()),
-            None => Err(PyValueError::new_err(
+            None => Err(value_error(
                 "a material made from a MerlTable in memory has no description: save the table and load the file",
             )),
         }
@@ -314,7 +314,7 @@ impl Material {
                 if let Some(n) = n
                     && n != count
                 {
-                    return Err(PyValueError::new_err(format!("n is {n} but wo and u give {count} rows")));
+                    return Err(value_error(format!("n is {n} but wo and u give {count} rows")));
                 }
                 let s = ui.src();
                 let mut v = Vec::with_capacity(count);
@@ -322,7 +322,7 @@ impl Material {
                     let r = s.row64(k);
                     if !r.iter().all(|x| (0.0..1.0).contains(x)) {
                         let at = if ui.rows == 1 { "u".to_string() } else { format!("u[{k}]") };
-                        return Err(PyValueError::new_err(format!(
+                        return Err(value_error(format!(
                             "{at} must hold numbers in [0, 1), got [{}, {}, {}]",
                             r[0], r[1], r[2]
                         )));
@@ -334,10 +334,10 @@ impl Material {
             None => {
                 let count = n.unwrap_or(a.rows);
                 if a.rows != 1 && count != a.rows {
-                    return Err(PyValueError::new_err(format!("n is {count} but wo has {} rows", a.rows)));
+                    return Err(value_error(format!("n is {count} but wo has {} rows", a.rows)));
                 }
                 if count > MAX_SAMPLES {
-                    return Err(PyValueError::new_err(format!("n must be at most {MAX_SAMPLES}, got {count}")));
+                    return Err(value_error(format!("n must be at most {MAX_SAMPLES}, got {count}")));
                 }
                 let mut s = Sampler::new(seed, 0);
                 (0..count)
@@ -380,20 +380,20 @@ impl Material {
         let arr = np
             .call_method1("asarray", (theta_o_degrees, "float64"))
             .and_then(|a| np.call_method1("atleast_1d", (a,)))
-            .map_err(|e| PyValueError::new_err(format!("theta_o_degrees must be numbers: {e}")))?;
+            .map_err(|e| value_error(format!("theta_o_degrees must be numbers: {e}")))?;
         let arr = arr.cast_into::<numpy::PyArrayDyn<f64>>()?;
         if arr.ndim() != 1 {
-            return Err(PyValueError::new_err("theta_o_degrees must be a number or a 1-D array of numbers"));
+            return Err(value_error("theta_o_degrees must be a number or a 1-D array of numbers"));
         }
         let thetas: Vec<f64> = arr.readonly().as_array().iter().copied().collect();
         if let Some(t) = thetas.iter().find(|t| !(**t >= 0.0 && **t < 90.0)) {
-            return Err(PyValueError::new_err(format!("theta_o_degrees must be angles in [0, 90), got {t}")));
+            return Err(value_error(format!("theta_o_degrees must be angles in [0, 90), got {t}")));
         }
         if samples == 0 || samples > 1_000_000_000 {
-            return Err(PyValueError::new_err(format!("samples must be in [1, 1e9], got {samples}")));
+            return Err(value_error(format!("samples must be in [1, 1e9], got {samples}")));
         }
         if !phi.is_finite() {
-            return Err(PyValueError::new_err("phi must be a finite angle in degrees"));
+            return Err(value_error("phi must be a finite angle in degrees"));
         }
         let bsdf = &*self.bsdf;
         let rows: Vec<(brdfkit::Rgb, brdfkit::Rgb)> = py.detach(|| {
@@ -432,7 +432,7 @@ impl Material {
         let mut opts = if quick { CheckOptions::quick() } else { CheckOptions::default() };
         if let Some(n) = samples {
             if !(1000..=1_000_000_000).contains(&n) {
-                return Err(PyValueError::new_err(format!("samples must be in [1000, 1e9], got {n}")));
+                return Err(value_error(format!("samples must be in [1000, 1e9], got {n}")));
             }
             opts.chi2_samples = n;
         }
@@ -504,7 +504,7 @@ pub fn models<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
 pub fn gallery<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, json) in brdfkit::catalog::GALLERY {
-        let v: serde_json::Value = serde_json::from_str(json).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let v: serde_json::Value = serde_json::from_str(json).map_err(|e| value_error(e.to_string()))?;
         d.set_item(name, json_to_py(py, &v)?)?;
     }
     Ok(d)

@@ -34,7 +34,7 @@ impl MerlTable {
     #[staticmethod]
     fn from_values(values: &Bound<'_, PyAny>) -> PyResult<MerlTable> {
         let shape_err = || {
-            PyValueError::new_err(format!(
+            value_error(format!(
                 "values must be an array of shape (3, {THETA_H_RES}, {THETA_D_RES}, {PHI_D_RES}) of float32 or float64"
             ))
         };
@@ -43,7 +43,7 @@ impl MerlTable {
             return Err(shape_err());
         }
         let py = values.py();
-        let borrow = |e: numpy::BorrowError| PyValueError::new_err(format!("values: {e}"));
+        let borrow = |e: numpy::BorrowError| value_error(format!("values: {e}"));
         let bytes = if arr.dtype().is_equiv_to(&numpy::dtype::<f64>(py)) {
             let a = arr.cast::<PyArrayDyn<f64>>()?.try_readonly().map_err(borrow)?;
             encode_view(a.as_array().into_dimensionality::<Ix4>().map_err(|_| shape_err())?)

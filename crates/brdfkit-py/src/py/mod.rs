@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 /// An error of the library as a ValueError with its one-line message (the command line's
 /// `error: ...` line without `error: `).
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string().split_whitespace().collect::<Vec<_>>().join(" "))
+    PyValueError::new_err(brdfkit::text::one_line(&e.to_string()))
 }
 
 /// A JSON value as Python objects (through the json module, which keeps key order).

@@ -48,22 +48,22 @@ pub fn render<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let m = Material::from_any(material)?;
     let integrator = Integrator::from_name(integrator).ok_or_else(|| {
-        PyValueError::new_err(format!("integrator must be one of {}, got '{integrator}'", Integrator::NAMES.join(", ")))
+        value_error(format!("integrator must be one of {}, got '{integrator}'", Integrator::NAMES.join(", ")))
     })?;
     let mut parsed = Vec::new();
     for l in &lights {
-        parsed.push(parse_light(l).map_err(|e| PyValueError::new_err(format!("lights: {e}")))?);
+        parsed.push(parse_light(l).map_err(|e| value_error(format!("lights: {e}")))?);
     }
     let ambient = match ambient {
         None => Rgb::splat(1.0),
         Some(a) => match (a.extract::<f64>(), a.extract::<Vec<f64>>()) {
             (Ok(v), _) => Rgb::splat(v),
             (_, Ok(v)) if v.len() == 3 => Rgb::new(v[0], v[1], v[2]),
-            _ => return Err(PyValueError::new_err("ambient must be one number or (r, g, b)")),
+            _ => return Err(value_error("ambient must be one number or (r, g, b)")),
         },
     };
     if !(ambient.min_component() >= 0.0 && ambient.max_component().is_finite()) {
-        return Err(PyValueError::new_err("ambient must be finite and not negative"));
+        return Err(value_error("ambient must be finite and not negative"));
     }
     let env_name = match (&env, integrator) {
         (Some(e), _) => e.display().to_string(),

@@ -73,18 +73,24 @@ pub const MAX_VALUE: f64 = f32::MAX as f64 / 1500.0;
 /// is finite and its magnitude at most [`MAX_VALUE`]; the error says what `x` is. Negative values
 /// pass (see the sign policy in the module documentation).
 pub fn check_value(x: f64) -> Result<f64, String> {
-    if x.is_nan() {
+    if is_valid_value(x) {
+        Ok(x)
+    } else if x.is_nan() {
         Err("NaN is not a value".into())
     } else if x.is_infinite() {
         Err(format!("{x} is not finite"))
-    } else if x.abs() > MAX_VALUE * (1.0 + 1e-12) {
+    } else {
         Err(format!(
             "{} is beyond the range of measured values (magnitude at most {MAX_VALUE:.3e}, what a MERL table stores in f32)",
             crate::text::number(x)
         ))
-    } else {
-        Ok(x)
     }
+}
+
+/// [`check_value`]'s rule as a test, for readers that need no message (NaN fails it).
+#[inline]
+pub fn is_valid_value(x: f64) -> bool {
+    x.abs() <= MAX_VALUE * (1.0 + 1e-12)
 }
 
 /// The formats of measured data brdfkit reads.

@@ -26,11 +26,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
     if let Some(p) = &a.plot {
-        crate::common::check_output(p, &[])?;
-        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-        if ext != "png" && ext != "svg" {
-            return Err(anyhow!("--plot '{}' must end in .png or .svg", p.display()));
-        }
+        crate::common::check_output_as(p, "--plot", &["png", "svg"], &[])?;
     }
     let mut all: Vec<(String, Vec<Errors>)> = Vec::new();
     for t in &a.tables {

@@ -30,10 +30,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    crate::common::check_output(&a.out, &[])?;
-    if a.out.extension().and_then(|e| e.to_str()) != Some("png") {
-        return Err(anyhow!("--out '{}' must end in .png", a.out.display()));
-    }
+    crate::common::check_output_as(&a.out, "--out", &["png"], &[])?;
     let pic = model_map(&model, a.embedded, (a.width, a.height), SphereStyle { cell: a.cell, spp: a.spp })
         .map_err(|e| anyhow!("'{}': {e}", a.model))?;
     pic.save_png(&a.out).map_err(|e| anyhow!("{e}"))?;

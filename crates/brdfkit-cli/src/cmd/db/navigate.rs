@@ -53,10 +53,7 @@ pub fn run(a: Args) -> Result<()> {
         return Err(anyhow!("--amount must be a finite number"));
     }
     if let Some(s) = &a.sweep {
-        crate::common::check_output(s, &[])?;
-        if s.extension().and_then(|e| e.to_str()) != Some("png") {
-            return Err(anyhow!("--sweep '{}' must end in .png", s.display()));
-        }
+        crate::common::check_output_as(s, "--sweep", &["png"], &[])?;
     }
     if a.steps == 1 {
         crate::common::check_output(&a.out, &[])?;

@@ -167,13 +167,12 @@ fn check_header(header: &[u8], file_len: u64, name: &str) -> Result<usize, Measu
     Ok(BINS)
 }
 
-/// `convert` for a value that passes its checks, None for one that does not (the same rule:
-/// a finite BRDF value of magnitude at most `MAX_VALUE`, stored within the range of f32).
+/// `convert` for a value that passes its checks, None for one that does not (`convert` then
+/// says why): the same rule without building a message.
 #[inline]
 fn convert_fast(raw: &[u8], channel: usize) -> Option<f32> {
     let v = f64::from_le_bytes([raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]]);
-    let x = (v * SCALE[channel]).abs();
-    (x <= crate::measured::MAX_VALUE * (1.0 + 1e-12) && v.abs() <= f32::MAX as f64).then_some(if v < 0.0 {
+    (crate::measured::is_valid_value(v * SCALE[channel]) && v.abs() <= f32::MAX as f64).then_some(if v < 0.0 {
         MISSING
     } else {
         v as f32
