@@ -1,9 +1,11 @@
 //! The numeric fields of the material schema that a fit can vary: which object owns each, whether
 //! it is an RGB colour (fitted per channel) or one number, and its allowed range.
 //!
-//! The ranges are those `MaterialDesc::build` enforces (`brdfkit list` prints them); the test
-//! `field_ranges_match_the_schema` builds a description at each end of every range and just
-//! outside it, so a change in the core's ranges fails that test rather than a fit.
+//! Which fields are fittable, and what each means for choosing start values, is the fitter's
+//! choice (the table below); the range and whether a field is a colour come from the catalogue
+//! (`brdfkit::catalog::field`), the same `Param` that `MaterialDesc::build` checks and `brdfkit
+//! list` prints. The test `field_ranges_match_the_schema` builds a description at each end of
+//! every range and just outside it.
 
 /// The object that holds a field, as the description spells it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -63,56 +65,58 @@ pub struct FieldSpec {
     pub kind: Kind,
 }
 
-const COLOR_MAX: f64 = 1e6;
-const EXP_MAX: f64 = 1e6;
-const ALPHA: (f64, f64) = (1e-4, 10.0);
-const IOR: (f64, f64) = (1e-3, 100.0);
-
-const fn colour(kind: Kind) -> FieldSpec {
-    FieldSpec { rgb: true, lo: 0.0, hi: COLOR_MAX, kind }
-}
-const fn scalar(lo: f64, hi: f64, kind: Kind) -> FieldSpec {
-    FieldSpec { rgb: false, lo, hi, kind }
+impl Owner {
+    /// Where the catalogue declares this owner's fields.
+    fn place(&self) -> brdfkit::catalog::Place<'_> {
+        use brdfkit::catalog::Place;
+        match self {
+            Owner::Material(t) => Place::Model(t),
+            Owner::Distribution(t) => Place::Distribution(t),
+            Owner::Fresnel(t) => Place::Fresnel(t),
+            Owner::LafortuneLobe => Place::LafortuneLobe,
+            Owner::MixComponent => Place::MixComponent,
+        }
+    }
 }
 
 /// The spec of `field` in an object owned by `owner`, or None if it cannot be fitted.
 pub fn lookup(owner: &Owner, field: &str) -> Option<FieldSpec> {
+    let kind = meaning(owner, field)?;
+    let (lo, hi, rgb) = brdfkit::catalog::field(owner.place(), field)?.range()?;
+    Some(FieldSpec { rgb, lo, hi, kind })
+}
+
+/// What a fittable field means; None for the fields a fit leaves alone (Phong's `ambient`, used
+/// only by local shading, and every non-numeric field).
+fn meaning(owner: &Owner, field: &str) -> Option<Kind> {
     use Kind::*;
-    let alpha = scalar(ALPHA.0, ALPHA.1, Roughness);
-    let exponent = scalar(0.0, EXP_MAX, Exponent);
     Some(match (owner, field) {
         (Owner::Material(t), f) => match (t.as_str(), f) {
-            ("lambertian", "reflectance") => colour(Reflectance),
-            ("oren-nayar", "reflectance") => colour(Reflectance),
-            ("oren-nayar", "sigma") => scalar(0.0, 90.0, AngleDegrees),
-            ("phong" | "blinn-phong", "diffuse" | "specular") => colour(Reflectance),
-            ("phong" | "blinn-phong", "exponent") => exponent,
-            ("microfacet", "reflectance") => colour(Reflectance),
-            ("rough-dielectric", "eta") => scalar(IOR.0, IOR.1, Ior),
-            ("fresnel-blend", "diffuse") => colour(Reflectance),
-            ("fresnel-blend", "specular") => FieldSpec { rgb: true, lo: 0.0, hi: 1.0, kind: R0 },
-            ("lafortune", "diffuse") => colour(Reflectance),
-            ("ward", "diffuse" | "specular") => colour(Reflectance),
-            ("ward", "alpha" | "alpha_x" | "alpha_y") => alpha,
+            ("lambertian" | "oren-nayar" | "microfacet", "reflectance") => Reflectance,
+            ("oren-nayar", "sigma") => AngleDegrees,
+            ("phong" | "blinn-phong" | "ward", "diffuse" | "specular") => Reflectance,
+            ("phong" | "blinn-phong", "exponent") => Exponent,
+            ("rough-dielectric", "eta") => Ior,
+            ("fresnel-blend", "diffuse") => Reflectance,
+            ("fresnel-blend", "specular") => R0,
+            ("lafortune", "diffuse") => Reflectance,
+            ("ward", "alpha" | "alpha_x" | "alpha_y") => Roughness,
             _ => return None,
         },
         (Owner::Distribution(t), f) => match (t.as_str(), f) {
-            ("blinn", "exponent") => exponent,
-            ("ashikhmin-shirley", "exponent_x" | "exponent_y") => exponent,
-            ("beckmann" | "ggx", "alpha" | "alpha_x" | "alpha_y") => alpha,
+            ("blinn", "exponent") | ("ashikhmin-shirley", "exponent_x" | "exponent_y") => Exponent,
+            ("beckmann" | "ggx", "alpha" | "alpha_x" | "alpha_y") => Roughness,
             _ => return None,
         },
         (Owner::Fresnel(t), f) => match (t.as_str(), f) {
-            ("conductor", "eta") => FieldSpec { rgb: true, lo: IOR.0, hi: IOR.1, kind: Ior },
-            ("conductor", "k") => FieldSpec { rgb: true, lo: 0.0, hi: 100.0, kind: Extinction },
-            ("conductor", "reflectance") => FieldSpec { rgb: true, lo: 0.0, hi: 0.999, kind: R0 },
-            ("dielectric", "eta") => scalar(IOR.0, IOR.1, Ior),
-            ("schlick", "r0") => FieldSpec { rgb: true, lo: 0.0, hi: 1.0, kind: R0 },
+            ("conductor" | "dielectric", "eta") => Ior,
+            ("conductor", "k") => Extinction,
+            ("conductor", "reflectance") | ("schlick", "r0") => R0,
             _ => return None,
         },
-        (Owner::LafortuneLobe, "cx" | "cy" | "cz") => FieldSpec { rgb: true, lo: -1e3, hi: 1e3, kind: LobeCoefficient },
-        (Owner::LafortuneLobe, "exponent") => FieldSpec { rgb: true, lo: 0.0, hi: EXP_MAX, kind: Exponent },
-        (Owner::MixComponent, "weight") => colour(Reflectance),
+        (Owner::LafortuneLobe, "cx" | "cy" | "cz") => LobeCoefficient,
+        (Owner::LafortuneLobe, "exponent") => Exponent,
+        (Owner::MixComponent, "weight") => Reflectance,
         _ => return None,
     })
 }

@@ -64,6 +64,16 @@ impl Param {
         };
         Param { kind, ..self }
     }
+    /// A numeric field's range and whether it is a colour (each channel in the range):
+    /// `Some((min, max, rgb))` for numbers, colours and indices of refraction.
+    pub fn range(&self) -> Option<(f64, f64, bool)> {
+        match self.kind {
+            Kind::Number { min, max, .. } => Some((min, max, false)),
+            Kind::Color { min, max, .. } => Some((min, max, true)),
+            Kind::Eta => Some((MIN_ETA, MAX_ETA, false)),
+            _ => None,
+        }
+    }
     /// The same field under another name (`alpha_x` from `alpha`).
     pub const fn named(self, name: &'static str) -> Param {
         Param { name, ..self }
@@ -185,6 +195,10 @@ pub const fn alpha(name: &'static str, doc: &'static str) -> Param {
     Param::number(name, "a roughness alpha", MIN_ALPHA, MAX_ALPHA, doc)
 }
 
+/// Smallest and largest index of refraction (a preset name resolves to a number in this range).
+pub const MIN_ETA: f64 = 1e-3;
+pub const MAX_ETA: f64 = 100.0;
+
 /// An index of refraction field.
 pub const fn eta(name: &'static str, doc: &'static str) -> Param {
     Param { name, kind: Kind::Eta, doc }
@@ -192,6 +206,35 @@ pub const fn eta(name: &'static str, doc: &'static str) -> Param {
 
 // ---------------------------------------------------------------------------------------------
 // The catalogue
+
+/// Where a field sits in a description: at a model's top level, or in one of the sub-objects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Place<'a> {
+    /// A model object, by its `type` (`lambertian`, `microfacet`, `mix`, ...).
+    Model(&'a str),
+    /// A `distribution` object, by its `type` (`ggx`, `beckmann`, `blinn`, ...).
+    Distribution(&'a str),
+    /// A `fresnel` object, by its `type` (`conductor`, `dielectric`, `schlick`).
+    Fresnel(&'a str),
+    /// One entry of a Lafortune material's `lobes`.
+    LafortuneLobe,
+    /// One `{"weight": .., "bsdf": ..}` entry of a mix's `components`.
+    MixComponent,
+}
+
+/// The field `name` at `place` as the catalogue declares it: the `Param` that validates it (so
+/// its kind and range are the ones descriptions are checked against), or None if there is no
+/// such field.
+pub fn field(place: Place, name: &str) -> Option<Param> {
+    let fields: &[Param] = match place {
+        Place::Model(t) => MODELS.iter().find(|m| m.name == t)?.params,
+        Place::Distribution(t) => crate::microfacet::DISTRIBUTION_FIELDS.iter().find(|(n, _)| *n == t)?.1,
+        Place::Fresnel(t) => crate::fresnel::FRESNEL_FIELDS.iter().find(|(n, _)| *n == t)?.1,
+        Place::LafortuneLobe => crate::bxdf::LAFORTUNE_LOBE_FIELDS,
+        Place::MixComponent => &[crate::material::MIX_WEIGHT],
+    };
+    fields.iter().find(|p| p.name == name).copied()
+}
 
 macro_rules! model_infos {
     ($($variant:ident($model:ty, $desc:ty) = $name:literal),* $(,)?) => {

@@ -366,6 +366,14 @@ pub const ALPHA: Param = alpha("alpha", "isotropic roughness (or alpha_x and alp
 pub const ALPHA_X: Param = alpha("alpha_x", "roughness along the tangent");
 pub const ALPHA_Y: Param = alpha("alpha_y", "roughness along the bitangent");
 
+/// The numeric fields of each distribution type (`catalog::field`).
+pub const DISTRIBUTION_FIELDS: &[(&str, &[Param])] = &[
+    ("blinn", &[EXPONENT]),
+    ("ashikhmin-shirley", &[EXPONENT_X, EXPONENT_Y]),
+    ("beckmann", &[ALPHA, ALPHA_X, ALPHA_Y]),
+    ("ggx", &[ALPHA, ALPHA_X, ALPHA_Y]),
+];
+
 /// The `distribution` field of the microfacet models.
 pub const DISTRIBUTION: Param = Param {
     name: "distribution",

@@ -123,6 +123,8 @@ pub const MAX_LOBES: usize = 64;
 const DIFFUSE: Param = nonneg_color("diffuse", "a Lambertian term").default(0.0);
 const COEFFICIENT: Param = Param::color("cx", "a coefficient", -1e3, 1e3, "");
 const LOBE_EXPONENT: Param = Param::color("exponent", "an exponent", 0.0, MAX_EXPONENT, "");
+/// The fields of one lobe (`catalog::field`).
+pub const LOBE_FIELDS: &[Param] = &[COEFFICIENT, COEFFICIENT.named("cy"), COEFFICIENT.named("cz"), LOBE_EXPONENT];
 
 /// `{"type":"lafortune","diffuse":..,"lobes":[{"cx":..,"cy":..,"cz":..,"exponent":..}, ...]}`
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

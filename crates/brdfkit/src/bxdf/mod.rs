@@ -29,7 +29,7 @@ mod ward;
 pub use blinn_phong::{BlinnPhong, BlinnPhongDesc};
 pub use dielectric::{Dielectric, DielectricDesc};
 pub use fresnel_blend::{FresnelBlend, FresnelBlendDesc};
-pub use lafortune::{Lafortune, LafortuneDesc, LafortuneLobe, LobeDesc};
+pub use lafortune::{LOBE_FIELDS as LAFORTUNE_LOBE_FIELDS, Lafortune, LafortuneDesc, LafortuneLobe, LobeDesc};
 pub use lambertian::{Lambertian, LambertianDesc};
 pub use oren_nayar::{OrenNayar, OrenNayarDesc};
 pub use phong::{Phong, PhongDesc};

@@ -15,9 +15,14 @@ pub const FRESNEL: Param = Param {
     doc: "conductor {eta, k | material | reflectance} | dielectric {eta} | schlick {r0} | none",
 };
 const R0: Param = crate::catalog::reflectance01("r0", "normal-incidence reflectance");
+const DIELECTRIC_ETA: Param = crate::catalog::eta("eta", "inside / outside index");
 const REFLECTANCE: Param = Param::color("reflectance", "a reflectance", 0.0, 0.999, "normal-incidence reflectance");
 const ETA: Param = Param::color("eta", "an index of refraction", 1e-3, 100.0, "real part of the index");
 const K: Param = Param::color("k", "an extinction coefficient", 0.0, 100.0, "imaginary part of the index");
+
+/// The numeric fields of each Fresnel type (`catalog::field`).
+pub const FRESNEL_FIELDS: &[(&str, &[Param])] =
+    &[("conductor", &[ETA, K, REFLECTANCE]), ("dielectric", &[DIELECTRIC_ETA]), ("schlick", &[R0]), ("none", &[])];
 
 /// A Fresnel term.
 #[derive(Clone, Debug, PartialEq, Serialize)]

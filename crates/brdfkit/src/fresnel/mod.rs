@@ -2,7 +2,9 @@
 //! tables of indices of refraction and of metals' optical constants.
 
 mod desc;
-pub use desc::{ConductorDesc, DielectricFresnelDesc, FRESNEL, FresnelDesc, NoFresnelDesc, SchlickDesc};
+pub use desc::{
+    ConductorDesc, DielectricFresnelDesc, FRESNEL, FRESNEL_FIELDS, FresnelDesc, NoFresnelDesc, SchlickDesc,
+};
 
 use crate::lanes::{C3, Real};
 use crate::math::sqr;

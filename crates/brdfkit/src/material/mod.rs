@@ -112,7 +112,7 @@ pub const TOML_BYTES: u64 = 1 << 20;
 /// The most BxDFs a material may have, over all its (nested) mixes.
 pub const MAX_COMPONENTS: usize = 64;
 
-const MIX_WEIGHT: Param = crate::catalog::nonneg_color("weight", "the component's weight");
+pub(crate) const MIX_WEIGHT: Param = crate::catalog::nonneg_color("weight", "the component's weight");
 
 /// The catalogue entry of a mix.
 pub const MIX_INFO: ModelInfo = ModelInfo {

@@ -11,7 +11,8 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// The range of every index of refraction.
-const ETA_RANGE: Param = Param::number("eta", "an index of refraction", 1e-3, 100.0, "");
+const ETA_RANGE: Param =
+    Param::number("eta", "an index of refraction", crate::catalog::MIN_ETA, crate::catalog::MAX_ETA, "");
 
 /// A colour: `[r, g, b]` or one number for a grey triple.
 #[derive(Clone, Copy, Debug, PartialEq)]
