@@ -1,15 +1,14 @@
 //! Machine-readable parameters and ranges of every model, for the page's parameter panel.
 //!
-//! ADAPTER: `brdfkit::catalog::MODELS` lists each model's parameters with their meaning and
-//! range as text only. This module adds what the panel needs (kind, min/max, the slider's
-//! range and scale) for each field the catalogue names, and takes the summary, the example and
-//! each parameter's text from the catalogue. When the catalogue gains machine-readable ranges
-//! (the lead's one-model-one-file redesign moves them into each model's file), `model_fields`
-//! is the one function to point at it. The tests check this table against the library: every
-//! catalogue model and parameter has an entry here and vice versa, and every limit written here
-//! is the one the library enforces (the value at the limit builds, a value beyond it is refused).
+//! The limits (min, max) of every number come from the catalogue (`brdfkit::catalog::field`,
+//! the `Param` each model's file declares and its description is checked against), as do the
+//! summary, the example and each parameter's text. This module adds only what the panel needs
+//! besides: the kind of control, the slider's range and scale, and the defaults. The tests check
+//! this table against the library: every catalogue model and parameter has an entry here and
+//! vice versa, every number served has its limits, and every limit is the one the library
+//! enforces (the value at the limit builds, a value beyond it is refused).
 
-use brdfkit::catalog::{GALLERY, MODELS};
+use brdfkit::catalog::{GALLERY, MODELS, Place};
 use brdfkit::fresnel::metals_rgb::METALS;
 use brdfkit::fresnel::{IOR_PRESETS, SEED_CONDUCTORS};
 use serde_json::{Value, json};
@@ -17,40 +16,30 @@ use serde_json::{Value, json};
 /// What a field holds, with the limits the library enforces and the range a slider spans.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kind {
-    /// A colour: a number (grey) or `[r, g, b]`, each channel in [min, max].
+    /// A colour: a number (grey) or `[r, g, b]`, each channel within the catalogue's limits.
     Color {
-        min: f64,
-        max: f64,
         ui_max: f64,
     },
     /// A number or `[r, g, b]` that is not a colour (Lafortune coefficients and exponents).
     Triple {
-        min: f64,
-        max: f64,
         ui_min: f64,
         ui_max: f64,
         log: bool,
     },
-    /// A number in [min, max].
+    /// A number within the catalogue's limits.
     Number {
-        min: f64,
-        max: f64,
         ui_min: f64,
         ui_max: f64,
         log: bool,
     },
-    /// `alpha`, or `alpha_x` and `alpha_y`, in [min, max] (fields of the enclosing object).
+    /// `alpha`, or `alpha_x` and `alpha_y` (fields of the enclosing object).
     Roughness {
-        min: f64,
-        max: f64,
         ui_min: f64,
         ui_max: f64,
     },
     Bool,
-    /// An index of refraction: a number in [min, max] or a preset name.
+    /// An index of refraction: a number or a preset name.
     Eta {
-        min: f64,
-        max: f64,
         ui_min: f64,
         ui_max: f64,
     },
@@ -100,12 +89,11 @@ macro_rules! fields {
     }};
 }
 
-/// Limits of the library (crates/brdfkit/src/material.rs).
-const COLOR: Kind = Kind::Color { min: 0.0, max: 1e6, ui_max: 1.0 };
-const REFL01: Kind = Kind::Color { min: 0.0, max: 1.0, ui_max: 1.0 };
-const EXPONENT: Kind = Kind::Number { min: 0.0, max: 1e6, ui_min: 1.0, ui_max: 10000.0, log: true };
-const ALPHA: Kind = Kind::Roughness { min: 1e-4, max: 10.0, ui_min: 0.002, ui_max: 1.0 };
-const ETA: Kind = Kind::Eta { min: 1e-3, max: 100.0, ui_min: 1.0, ui_max: 3.0 };
+/// The sliders of the common kinds of field.
+const COLOR: Kind = Kind::Color { ui_max: 1.0 };
+const EXPONENT: Kind = Kind::Number { ui_min: 1.0, ui_max: 10000.0, log: true };
+const ALPHA: Kind = Kind::Roughness { ui_min: 0.002, ui_max: 1.0 };
+const ETA: Kind = Kind::Eta { ui_min: 1.0, ui_max: 3.0 };
 const ALL_DISTRIBUTIONS: &[&str] = &["blinn", "ashikhmin-shirley", "beckmann", "ggx"];
 const SMITH_DISTRIBUTIONS: &[&str] = &["beckmann", "ggx"];
 const ALL_MASKING: &[&str] = &["v-groove", "smith", "smith-correlated"];
@@ -122,10 +110,9 @@ pub fn model_fields(model: &str) -> Option<&'static [Field]> {
     ];
     Some(match model {
         "lambertian" => fields![f("reflectance", COLOR)],
-        "oren-nayar" => fields![
-            f("reflectance", COLOR),
-            f("sigma", Kind::Number { min: 0.0, max: 90.0, ui_min: 0.0, ui_max: 90.0, log: false }),
-        ],
+        "oren-nayar" => {
+            fields![f("reflectance", COLOR), f("sigma", Kind::Number { ui_min: 0.0, ui_max: 90.0, log: false }),]
+        }
         "phong" | "blinn-phong" => PHONG,
         "microfacet" => fields![
             fd("reflectance", COLOR, 1.0),
@@ -143,7 +130,7 @@ pub fn model_fields(model: &str) -> Option<&'static [Field]> {
         ],
         "fresnel-blend" => fields![
             f("diffuse", COLOR),
-            f("specular", REFL01),
+            f("specular", COLOR),
             f("distribution", Kind::Distribution { allowed: ALL_DISTRIBUTIONS }),
         ],
         "lafortune" => fields![fd("diffuse", COLOR, 0.0), f("lobes", Kind::Lobes)],
@@ -168,12 +155,12 @@ pub fn distribution_fields(t: &str) -> Option<&'static [Field]> {
 pub fn fresnel_fields(t: &str) -> Option<&'static [Field]> {
     Some(match t {
         "conductor" => fields![
-            f("eta", Kind::Color { min: 1e-3, max: 100.0, ui_max: 5.0 }),
-            f("k", Kind::Color { min: 0.0, max: 100.0, ui_max: 10.0 }),
-            f("reflectance", Kind::Color { min: 0.0, max: 0.999, ui_max: 0.999 }),
+            f("eta", Kind::Color { ui_max: 5.0 }),
+            f("k", Kind::Color { ui_max: 10.0 }),
+            f("reflectance", Kind::Color { ui_max: 0.999 }),
         ],
         "dielectric" => fields![f("eta", ETA)],
-        "schlick" => fields![f("r0", REFL01)],
+        "schlick" => fields![f("r0", COLOR)],
         "none" => fields![],
         _ => return None,
     })
@@ -181,14 +168,14 @@ pub fn fresnel_fields(t: &str) -> Option<&'static [Field]> {
 
 /// The fields of a Lafortune lobe.
 pub const LOBE_FIELDS: &[Field] = &[
-    f("cx", Kind::Triple { min: -1e3, max: 1e3, ui_min: -2.0, ui_max: 2.0, log: false }),
-    f("cy", Kind::Triple { min: -1e3, max: 1e3, ui_min: -2.0, ui_max: 2.0, log: false }),
-    f("cz", Kind::Triple { min: -1e3, max: 1e3, ui_min: -2.0, ui_max: 2.0, log: false }),
-    f("exponent", Kind::Triple { min: 0.0, max: 1e6, ui_min: 1.0, ui_max: 1000.0, log: true }),
+    f("cx", Kind::Triple { ui_min: -2.0, ui_max: 2.0, log: false }),
+    f("cy", Kind::Triple { ui_min: -2.0, ui_max: 2.0, log: false }),
+    f("cz", Kind::Triple { ui_min: -2.0, ui_max: 2.0, log: false }),
+    f("exponent", Kind::Triple { ui_min: 1.0, ui_max: 1000.0, log: true }),
 ];
 
 /// The weight of a mix component.
-pub const WEIGHT: Field = f("weight", Kind::Color { min: 0.0, max: 1e6, ui_max: 1.0 });
+pub const WEIGHT: Field = f("weight", COLOR);
 
 /// What a new sub-object of each type starts as when the panel switches to it.
 pub fn distribution_default(t: &str) -> Value {
@@ -200,21 +187,27 @@ pub fn distribution_default(t: &str) -> Value {
     }
 }
 
-fn field_json(fl: &Field, doc: Option<&str>) -> Value {
+/// The catalogue's limits of field `fl` at `place` (`alpha` stands for `alpha_x` and `alpha_y`
+/// too, which have the same limits).
+pub fn limits(place: Place, fl: &Field) -> Option<(f64, f64)> {
+    brdfkit::catalog::field(place, fl.name)?.range().map(|(lo, hi, _)| (lo, hi))
+}
+
+fn field_json(fl: &Field, place: Place, doc: Option<&str>) -> Value {
     let mut v = match fl.kind {
-        Kind::Color { min, max, ui_max } => json!({"kind": "color", "min": min, "max": max, "ui_max": ui_max}),
-        Kind::Triple { min, max, ui_min, ui_max, log } => {
-            json!({"kind": "triple", "min": min, "max": max, "ui_min": ui_min, "ui_max": ui_max, "log": log})
+        Kind::Color { ui_max } => json!({"kind": "color", "ui_max": ui_max}),
+        Kind::Triple { ui_min, ui_max, log } => {
+            json!({"kind": "triple", "ui_min": ui_min, "ui_max": ui_max, "log": log})
         }
-        Kind::Number { min, max, ui_min, ui_max, log } => {
-            json!({"kind": "number", "min": min, "max": max, "ui_min": ui_min, "ui_max": ui_max, "log": log})
+        Kind::Number { ui_min, ui_max, log } => {
+            json!({"kind": "number", "ui_min": ui_min, "ui_max": ui_max, "log": log})
         }
-        Kind::Roughness { min, max, ui_min, ui_max } => {
-            json!({"kind": "roughness", "min": min, "max": max, "ui_min": ui_min, "ui_max": ui_max, "log": true})
+        Kind::Roughness { ui_min, ui_max } => {
+            json!({"kind": "roughness", "ui_min": ui_min, "ui_max": ui_max, "log": true})
         }
         Kind::Bool => json!({"kind": "bool"}),
-        Kind::Eta { min, max, ui_min, ui_max } => {
-            json!({"kind": "eta", "min": min, "max": max, "ui_min": ui_min, "ui_max": ui_max, "log": false})
+        Kind::Eta { ui_min, ui_max } => {
+            json!({"kind": "eta", "ui_min": ui_min, "ui_max": ui_max, "log": false})
         }
         Kind::Distribution { allowed } => json!({"kind": "distribution", "allowed": allowed}),
         Kind::Fresnel => json!({"kind": "fresnel", "allowed": ["conductor", "dielectric", "schlick", "none"]}),
@@ -224,6 +217,10 @@ fn field_json(fl: &Field, doc: Option<&str>) -> Value {
         Kind::File => json!({"kind": "file"}),
         Kind::Format => json!({"kind": "format", "allowed": brdfkit::measured::MeasuredFormat::NAMES}),
     };
+    if let Some((lo, hi)) = limits(place, fl) {
+        v["min"] = json!(lo);
+        v["max"] = json!(hi);
+    }
     v["name"] = json!(fl.name);
     if let Some(d) = fl.default {
         v["default"] = json!(d);
@@ -245,8 +242,12 @@ pub fn catalogue_doc(model: &str, field: &str) -> Option<&'static str> {
         .map(|p| p.doc)
 }
 
-fn fields_json(fields: &[Field], model: Option<&str>) -> Value {
-    Value::Array(fields.iter().map(|fl| field_json(fl, model.and_then(|m| catalogue_doc(m, fl.name)))).collect())
+fn fields_json(fields: &[Field], place: Place) -> Value {
+    let doc = |fl: &Field| match place {
+        Place::Model(m) => catalogue_doc(m, fl.name),
+        _ => None,
+    };
+    Value::Array(fields.iter().map(|fl| field_json(fl, place, doc(fl))).collect())
 }
 
 /// Everything the panel needs, as served by `GET /api/models`.
@@ -256,19 +257,22 @@ pub fn models_json() -> Value {
         .map(|m| {
             let fields = model_fields(m.name).unwrap_or(&[]);
             let example: Value = serde_json::from_str(m.example).unwrap_or(Value::Null);
-            json!({"name": m.name, "summary": m.summary, "example": example, "params": fields_json(fields, Some(m.name))})
+            json!({"name": m.name, "summary": m.summary, "example": example, "params": fields_json(fields, Place::Model(m.name))})
         })
         .collect();
     let dist: serde_json::Map<String, Value> = ALL_DISTRIBUTIONS
         .iter()
         .map(|t| {
             let fl = distribution_fields(t).unwrap_or(&[]);
-            (t.to_string(), json!({"params": fields_json(fl, None), "default": distribution_default(t)}))
+            (
+                t.to_string(),
+                json!({"params": fields_json(fl, Place::Distribution(t)), "default": distribution_default(t)}),
+            )
         })
         .collect();
     let fresnel: serde_json::Map<String, Value> = ["conductor", "dielectric", "schlick", "none"]
         .iter()
-        .map(|t| (t.to_string(), json!({"params": fields_json(fresnel_fields(t).unwrap_or(&[]), None)})))
+        .map(|t| (t.to_string(), json!({"params": fields_json(fresnel_fields(t).unwrap_or(&[]), Place::Fresnel(t))})))
         .collect();
     let mut conductors: Vec<Value> =
         METALS.iter().map(|m| json!({"name": m.symbol, "label": format!("{} ({})", m.symbol, m.name)})).collect();
@@ -284,9 +288,9 @@ pub fn models_json() -> Value {
             "schlick": {"type": "schlick", "r0": 0.04},
             "none": {"type": "none"}
         },
-        "lobe": fields_json(LOBE_FIELDS, None),
+        "lobe": fields_json(LOBE_FIELDS, Place::LafortuneLobe),
         "lobe_default": {"cx": -1.0, "cy": -1.0, "cz": 1.0, "exponent": 20},
-        "weight": field_json(&WEIGHT, None),
+        "weight": field_json(&WEIGHT, Place::MixComponent, None),
         "masking": ALL_MASKING,
         "ior_presets": IOR_PRESETS.iter().map(|p| json!({"name": p.name, "eta": p.eta})).collect::<Vec<_>>(),
         "conductors": conductors,
@@ -326,15 +330,16 @@ mod tests {
         assert_eq!(MODELS.len(), models_json()["models"].as_array().unwrap().len());
     }
 
-    /// Set a number at the limit and beyond it and check what the library says.
-    fn check_limits(base: &Value, set: &dyn Fn(&mut Value, Value), what: &str, kind: Kind) {
-        let (lo, hi) = match kind {
-            Kind::Color { min, max, .. }
-            | Kind::Triple { min, max, .. }
-            | Kind::Number { min, max, .. }
-            | Kind::Roughness { min, max, .. }
-            | Kind::Eta { min, max, .. } => (min, max),
-            _ => return,
+    /// Set a number at the limit the page is served and beyond it and check what the library
+    /// says; every number has limits.
+    fn check_limits(base: &Value, set: &dyn Fn(&mut Value, Value), what: &str, place: Place, fl: &Field) {
+        let numeric = matches!(
+            fl.kind,
+            Kind::Color { .. } | Kind::Triple { .. } | Kind::Number { .. } | Kind::Roughness { .. } | Kind::Eta { .. }
+        );
+        let Some((lo, hi)) = limits(place, fl) else {
+            assert!(!numeric, "{what}: a number with no limits in the catalogue");
+            return;
         };
         for (v, ok) in [(lo, true), (hi, true), (lo - lo.abs().max(1e-3) * 0.5, false), (hi * 1.5 + 1e-3, false)] {
             let mut m = base.clone();
@@ -357,9 +362,21 @@ mod tests {
                         o.remove("alpha_x");
                         o.remove("alpha_y");
                         o.insert("alpha".into(), json!(0.2));
-                        check_limits(&base, &|v, x| v["alpha"] = x, &format!("{}.alpha", m.name), fl.kind);
+                        check_limits(
+                            &base,
+                            &|v, x| v["alpha"] = x,
+                            &format!("{}.alpha", m.name),
+                            Place::Model(m.name),
+                            fl,
+                        );
                     }
-                    _ => check_limits(&example, &|v, x| v[name] = x, &format!("{}.{name}", m.name), fl.kind),
+                    _ => check_limits(
+                        &example,
+                        &|v, x| v[name] = x,
+                        &format!("{}.{name}", m.name),
+                        Place::Model(m.name),
+                        fl,
+                    ),
                 }
             }
         }
@@ -370,7 +387,8 @@ mod tests {
             builds(&base).unwrap();
             for fl in distribution_fields(t).unwrap() {
                 let name = fl.name;
-                check_limits(&base, &|v, x| v["distribution"][name] = x, &format!("{t}.{name}"), fl.kind);
+                let place = Place::Distribution(t);
+                check_limits(&base, &|v, x| v["distribution"][name] = x, &format!("{t}.{name}"), place, fl);
             }
         }
         for (t, base_f) in [
@@ -386,16 +404,16 @@ mod tests {
                 } else {
                     base_f.clone()
                 };
-                check_limits(&base, &|v, x| v["fresnel"][name] = x, &format!("{t}.{name}"), fl.kind);
+                check_limits(&base, &|v, x| v["fresnel"][name] = x, &format!("{t}.{name}"), Place::Fresnel(t), fl);
             }
         }
         let laf = json!({"type":"lafortune","diffuse":0.2,"lobes":[{"cx":-1,"cy":-1,"cz":1,"exponent":20}]});
         for fl in LOBE_FIELDS {
             let name = fl.name;
-            check_limits(&laf, &|v, x| v["lobes"][0][name] = x, &format!("lobe.{name}"), fl.kind);
+            check_limits(&laf, &|v, x| v["lobes"][0][name] = x, &format!("lobe.{name}"), Place::LafortuneLobe, fl);
         }
         let mix = json!({"type":"mix","components":[{"weight":0.5,"bsdf":{"type":"lambertian","reflectance":0.5}}]});
-        check_limits(&mix, &|v, x| v["components"][0]["weight"] = x, "weight", WEIGHT.kind);
+        check_limits(&mix, &|v, x| v["components"][0]["weight"] = x, "weight", Place::MixComponent, &WEIGHT);
     }
 
     /// A field with a default may be left out, and leaving it out is the same as giving the default.
