@@ -10,8 +10,8 @@ mod text;
 use anyhow::{Result, anyhow};
 use brdfkit::TransportMode;
 use clap::ValueEnum;
-use std::io::{Read, Seek};
-use std::os::fd::AsFd;
+#[cfg(unix)]
+use std::io::Seek;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -62,36 +62,52 @@ pub fn run(a: Args) -> Result<()> {
     if a.format == Format::F32 && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         return Err(anyhow!("--format f32 writes binary records: redirect stdout to a file or a pipe"));
     }
-    // A regular file (stdin included) is read at offsets by the f32 format's cores; anything
-    // else as a stream.
-    let file = if a.pairs == "-" {
-        std::fs::File::from(std::io::stdin().as_fd().try_clone_to_owned()?)
+    let input = if a.pairs == "-" {
+        stdin_input(a.format)?
     } else {
         let f = std::fs::File::open(&a.pairs)
             .map_err(|e| anyhow!("cannot read pairs file '{}': {}", a.pairs, brdfkit::fileio::reason(&e)))?;
         if f.metadata().map(|m| m.is_dir()).unwrap_or(false) {
             return Err(anyhow!("pairs file '{}' is a folder, not a file", a.pairs));
         }
-        f
-    };
-    let input = match file.metadata() {
-        Ok(m) if m.is_file() && a.format == Format::F32 => {
-            let start = (&file).stream_position().unwrap_or(0);
-            records::Input::File { file, start, end: m.len().max(start) }
-        }
-        _ => records::Input::Stream(Box::new(file)),
+        file_input(f, a.format)
     };
     let name = if a.pairs == "-" { "stdin".to_string() } else { format!("'{}'", a.pairs) };
     let mode: TransportMode = a.mode.into();
     match a.format {
-        Format::Text => {
-            let reader: Box<dyn Read + Send> = match input {
-                records::Input::File { file, .. } => Box::new(file),
-                records::Input::Stream(r) => r,
-            };
-            text::run(&bsdf, reader, &name, mode, a.pdf)
-        }
+        Format::Text => text::run(&bsdf, input.into_reader(), &name, mode, a.pdf),
         Format::F32 => records::run(&bsdf, input, &name, mode, a.pdf),
+    }
+}
+
+/// A regular file is read at offsets by the f32 format's cores (on Unix, where a file can be read
+/// at an offset without moving its position); anything else, and the text format, as a stream.
+fn file_input(file: std::fs::File, format: Format) -> records::Input {
+    #[cfg(unix)]
+    if format == Format::F32 {
+        if let Ok(m) = file.metadata() {
+            if m.is_file() {
+                let start = (&file).stream_position().unwrap_or(0);
+                return records::Input::File { file, start, end: m.len().max(start) };
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = format;
+    records::Input::Stream(Box::new(file))
+}
+
+/// Standard input: a file when it is redirected from one (read from where it stands).
+fn stdin_input(format: Format) -> Result<records::Input> {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        Ok(file_input(std::fs::File::from(std::io::stdin().as_fd().try_clone_to_owned()?), format))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = format;
+        Ok(records::Input::Stream(Box::new(std::io::stdin())))
     }
 }
 

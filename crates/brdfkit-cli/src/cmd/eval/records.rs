@@ -11,8 +11,6 @@ use brdfkit::lanes::Level;
 use brdfkit::{Bsdf, TransportMode};
 use rayon::prelude::*;
 use std::io::{Read, Write};
-use std::os::fd::AsFd;
-use std::os::unix::fs::FileExt;
 
 /// Bytes of an input record.
 const IN_BYTES: usize = 24;
@@ -59,9 +57,7 @@ fn fill(r: &mut dyn Read, c: &mut Records, next: &mut u64) -> Result<bool, Strin
 pub fn run(bsdf: &Bsdf, reader: Input, name: &str, mode: TransportMode, pdf: bool) -> Result<()> {
     let level = Level::active();
     let width = if pdf { 4 } else { 3 };
-    // Written through its own handle: stdout's line buffering would search the binary output
-    // for newlines.
-    let mut stdout = std::fs::File::from(std::io::stdout().as_fd().try_clone_to_owned()?);
+    let mut stdout = raw_stdout()?;
     let mut out: Vec<f32> = Vec::new();
     let mut emit = |first: u64, n: usize, out: &[f32], errors: Vec<Option<(usize, String)>>| -> Result<()> {
         if let Some((p, (k, what))) = errors.into_iter().enumerate().find_map(|(p, e)| e.map(|e| (p, e))) {
@@ -73,7 +69,9 @@ pub fn run(bsdf: &Bsdf, reader: Input, name: &str, mode: TransportMode, pdf: boo
         Ok(())
     };
     let (total, partial) = match reader {
+        #[cfg(unix)]
         Input::File { file, start: base, end } => {
+            use std::os::unix::fs::FileExt;
             let size = end - base;
             let total = size / IN_BYTES as u64;
             let mut first = 0;
@@ -142,12 +140,38 @@ pub fn run(bsdf: &Bsdf, reader: Input, name: &str, mode: TransportMode, pdf: boo
 /// Where the records come from: a regular file, or a stream.
 pub enum Input {
     /// The records lie in `file` from byte `start` to `end`.
+    #[cfg(unix)]
     File {
         file: std::fs::File,
         start: u64,
         end: u64,
     },
     Stream(Box<dyn Read + Send>),
+}
+
+impl Input {
+    /// The input as a stream (from where a file stands), for the text format.
+    pub fn into_reader(self) -> Box<dyn Read + Send> {
+        match self {
+            #[cfg(unix)]
+            Input::File { file, .. } => Box::new(file),
+            Input::Stream(r) => r,
+        }
+    }
+}
+
+/// Standard output without its buffer: the records are written a chunk at a time, and stdout's
+/// line buffering would search the binary output for newlines.
+fn raw_stdout() -> std::io::Result<Box<dyn Write>> {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        Ok(Box::new(std::fs::File::from(std::io::stdout().as_fd().try_clone_to_owned()?)))
+    }
+    #[cfg(not(unix))]
+    {
+        Ok(Box::new(std::io::stdout()))
+    }
 }
 
 /// A core's buffers for one piece, kept between pieces.
