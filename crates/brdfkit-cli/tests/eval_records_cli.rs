@@ -197,24 +197,11 @@ fn bad_and_incomplete_records_are_refused_by_number_after_the_output_before_them
     assert!(String::from_utf8_lossy(&o.stderr).contains("f16"));
 }
 
-/// The peak resident memory of a running process, in bytes (Linux).
-fn peak_rss(pid: u32) -> Option<u64> {
-    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
-}
-
 #[test]
 fn records_stream_in_bounded_memory_and_a_closed_pipe_ends_at_once() {
     // 4 M records (96 MB) through a pipe, the output counted.
     let n = 4_000_000usize;
-    let mut child = bin()
-        .args(["eval", "ggx-gold", "--format", "f32", "--pdf", "--pairs", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_piped(&["eval", "ggx-gold", "--format", "f32", "--pdf", "--pairs", "-"]);
     let mut stdout = child.stdout.take().unwrap();
     let counter = std::thread::spawn(move || {
         let (mut bytes, mut buf) = (0usize, vec![0u8; 1 << 16]);
@@ -243,13 +230,7 @@ fn records_stream_in_bounded_memory_and_a_closed_pipe_ends_at_once() {
     }
 
     // An endless writer and a reader that takes 12 bytes and goes, as `| head -c 12`.
-    let mut child = bin()
-        .args(["eval", "ggx-gold", "--format", "f32", "--pairs", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_piped(&["eval", "ggx-gold", "--format", "f32", "--pairs", "-"]);
     let mut stdin = child.stdin.take().unwrap();
     let writer = std::thread::spawn(move || while stdin.write_all(&block).is_ok() {});
     let start = Instant::now();

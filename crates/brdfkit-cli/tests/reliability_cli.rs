@@ -117,20 +117,7 @@ fn endless_and_huge_inputs_are_refused_at_once() {
 
 /// `eval ggx-gold --pairs -` with every stream piped.
 fn spawn_eval_of_stdin() -> Child {
-    bin()
-        .args(["eval", "ggx-gold", "--pairs", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-/// The peak resident memory of a running process, in bytes (Linux).
-fn peak_rss(pid: u32) -> Option<u64> {
-    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
+    spawn_piped(&["eval", "ggx-gold", "--pairs", "-"])
 }
 
 #[test]

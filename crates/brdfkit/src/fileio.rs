@@ -10,6 +10,7 @@
 //! - [`check_output`] is what a command asks before it starts working: the destination is not a
 //!   folder, its folder exists and is writable, and it is not the same file as an input.
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -103,6 +104,21 @@ pub fn read_text_capped(path: &Path, limit: u64) -> Result<String, ReadError> {
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
         ReadError::NotUtf8 { line, byte: at + 1 }
     })
+}
+
+/// Read into `buf` until it is full or the input ends (a pipe gives a few bytes a call),
+/// retrying on EINTR; the number of bytes read, less than `buf.len()` only at the end.
+pub fn read_full(r: &mut dyn Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match r.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(k) => got += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
 }
 
 /// Text with a leading byte-order mark skipped.

@@ -23,6 +23,18 @@ pub fn brdfkit_stdin(args: &[&str], stdin: Option<&str>) -> Output {
     child.wait_with_output().unwrap()
 }
 
+/// The binary started with `args` and every stream piped, for a test that feeds and reads it
+/// while it runs.
+pub fn spawn_piped(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_brdfkit"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("brdfkit runs")
+}
+
 /// The standard output of a run that must succeed.
 pub fn ok(o: &Output) -> String {
     assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
@@ -76,6 +88,14 @@ pub fn shared(rel: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(rel);
     assert!(p.exists(), "missing shared data {}", p.display());
     p
+}
+
+/// The peak resident memory of a running process, in bytes; None where there is no
+/// `/proc/PID/status` (not Linux).
+pub fn peak_rss(pid: u32) -> Option<u64> {
+    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
 }
 
 /// A path as the argument it is.

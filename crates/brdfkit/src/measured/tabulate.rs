@@ -32,6 +32,7 @@
 
 use super::MeasuredError;
 use super::merl::{BINS, Bin, MerlTable, SCALE, bin_of};
+use crate::fileio::read_full;
 use crate::geometry::{Vec3, try_normalize};
 use crate::spectrum::Rgb;
 use rayon::prelude::*;
@@ -535,19 +536,6 @@ pub fn read_samples_from(
     } else {
         read_csv(head, f, len, path, tab, progress)
     }
-}
-
-fn read_full(f: &mut dyn Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut got = 0;
-    while got < buf.len() {
-        match f.read(&mut buf[got..]) {
-            Ok(0) => break,
-            Ok(k) => got += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(got)
 }
 
 fn read_binary(

@@ -31,16 +31,8 @@ struct Records {
 /// Fills `c` with the next chunk of records; Ok(false) at the end of the input.
 fn fill(r: &mut dyn Read, c: &mut Records, next: &mut u64) -> Result<bool, String> {
     c.numbers.resize(CHUNK_RECORDS * 6, 0.0);
-    let bytes: &mut [u8] = bytemuck::cast_slice_mut(&mut c.numbers);
-    let mut n = 0;
-    while n < bytes.len() {
-        match r.read(&mut bytes[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(format!("cannot be read: {}", brdfkit::fileio::reason(&e))),
-        }
-    }
+    let n = brdfkit::fileio::read_full(r, bytemuck::cast_slice_mut(&mut c.numbers))
+        .map_err(|e| format!("cannot be read: {}", brdfkit::fileio::reason(&e)))?;
     c.partial = n % IN_BYTES;
     c.numbers.truncate(n / IN_BYTES * 6);
     c.first = *next;

@@ -38,15 +38,8 @@ impl MerlTable {
             return MerlTable::from_bytes(&bytes, &name);
         }
         let mut header = [0u8; 12];
-        let mut got = 0;
-        while got < 12 {
-            match f.read(&mut header[got..]) {
-                Ok(0) => break,
-                Ok(k) => got += k,
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) => return Err(MeasuredError::io(path, "cannot read", &e)),
-            }
-        }
+        let got =
+            crate::fileio::read_full(&mut f, &mut header).map_err(|e| MeasuredError::io(path, "cannot read", &e))?;
         let n = check_header(&header[..got], meta.len(), &name)?;
         // The file's size is now known to be exactly the table's.
         let mut body = Vec::with_capacity(24 * n);
