@@ -2,13 +2,15 @@
 //! the active SIMD level (`BRDFKIT_SIMD`, else the widest this CPU has) by the models' one
 //! implementation over lanes.
 //!
-//! A single-component BSDF runs its loop with the concrete model type (`Bxdf::visit`), so the
-//! model's parameters are prepared once outside the loop; a mix evaluates its components lane
-//! by lane through `Bsdf::eval`, `density` and `sample`.
+//! A single-component BSDF runs every loop (f, pdf and sampling) with the concrete model type
+//! (`Bxdf::visit`), so the model's parameters are prepared once outside the loop; a mix
+//! evaluates its components lane by lane through `Bsdf::eval`, `density` and `sample`.
 
-use crate::bsdf::Bsdf;
+use crate::bsdf::{Bsdf, BsdfLike, Weighted};
 use crate::bxdf::{BxdfFlags, Model, ModelVisitor, Sampled, TransportMode};
 use crate::lanes::{C3, Kernel, Level, Mask, Real, V3, dispatch};
+use crate::spectrum::Rgb;
+use std::marker::PhantomData;
 
 /// Evaluate f for every pair (wo[k], wi[k]) of unit local directions at the active level.
 /// Panics if the slices differ in length.
@@ -332,6 +334,34 @@ impl RgbOut for RowsOut<'_> {
     }
 }
 
+/// A loop over the pairs, run with the [`BsdfLike`] it evaluates.
+trait Loop {
+    type Output;
+    fn run<T: Real, S: BsdfLike>(self, s: &S) -> Self::Output;
+}
+
+/// Run `l` with the BSDF's one component as its concrete model (`Bxdf::visit`), so that the loop
+/// is compiled for that model, or with the whole BSDF for a mix.
+#[inline(always)]
+fn with_scatter<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
+    struct One<T, L> {
+        l: L,
+        weight: Rgb,
+        _t: PhantomData<T>,
+    }
+    impl<T: Real, L: Loop> ModelVisitor for One<T, L> {
+        type Output = L::Output;
+        #[inline(always)]
+        fn visit<M: Model>(self, m: &M) -> L::Output {
+            self.l.run::<T, _>(&Weighted { model: m, weight: self.weight })
+        }
+    }
+    match bsdf.components() {
+        [c] => c.bxdf.visit(One::<T, L> { l, weight: c.weight, _t: PhantomData }),
+        _ => l.run::<T, _>(bsdf),
+    }
+}
+
 struct Eval<'a, D, O> {
     bsdf: &'a Bsdf,
     wo: D,
@@ -345,35 +375,20 @@ impl<D: Directions, O: RgbOut> Kernel for Eval<'_, D, O> {
     type Output = bool;
     #[inline(always)]
     fn run<T: Real>(self) -> bool {
-        if let [c] = self.bsdf.components() {
-            struct One<'a, T, D, O> {
-                k: Eval<'a, D, O>,
-                weight: crate::spectrum::Rgb,
-                _t: std::marker::PhantomData<T>,
-            }
-            impl<T: Real, D: Directions, O: RgbOut> ModelVisitor for One<'_, T, D, O> {
-                type Output = bool;
-                #[inline(always)]
-                fn visit<M: Model>(self, m: &M) -> bool {
-                    let Eval { wo, wi, mode, mut out, .. } = self.k;
-                    let mut bad = T::Mask::splat(false);
-                    chunks!(T, wo.count(), |i, len| {
-                        let ((o, bo), (w, bi)) = (wo.load::<T>(i, len), wi.load::<T>(i, len));
-                        bad = bad | bo | bi;
-                        out.store(m.eval::<T>(o, w, mode).tint(self.weight), i, len);
-                    });
-                    !bad.any()
-                }
-            }
-            let weight = c.weight;
-            return c.bxdf.visit(One::<T, D, O> { k: self, weight, _t: std::marker::PhantomData });
-        }
-        let Eval { bsdf, wo, wi, mode, mut out } = self;
+        with_scatter::<T, _>(self.bsdf, self)
+    }
+}
+
+impl<D: Directions, O: RgbOut> Loop for Eval<'_, D, O> {
+    type Output = bool;
+    #[inline(always)]
+    fn run<T: Real, S: BsdfLike>(self, s: &S) -> bool {
+        let Eval { wo, wi, mode, mut out, .. } = self;
         let mut bad = T::Mask::splat(false);
         chunks!(T, wo.count(), |i, len| {
             let ((o, bo), (w, bi)) = (wo.load::<T>(i, len), wi.load::<T>(i, len));
             bad = bad | bo | bi;
-            out.store(bsdf.eval::<T>(o, w, mode), i, len);
+            out.store(s.eval::<T>(o, w, mode), i, len);
         });
         !bad.any()
     }
@@ -390,12 +405,20 @@ impl<D: Directions> Kernel for Density<'_, D> {
     type Output = bool;
     #[inline(always)]
     fn run<T: Real>(self) -> bool {
-        let Density { bsdf, wo, wi, out } = self;
+        with_scatter::<T, _>(self.bsdf, self)
+    }
+}
+
+impl<D: Directions> Loop for Density<'_, D> {
+    type Output = bool;
+    #[inline(always)]
+    fn run<T: Real, S: BsdfLike>(self, s: &S) -> bool {
+        let Density { wo, wi, out, .. } = self;
         let mut bad = T::Mask::splat(false);
         chunks!(T, wo.count(), |i, len| {
             let ((o, bo), (w, bi)) = (wo.load::<T>(i, len), wi.load::<T>(i, len));
             bad = bad | bo | bi;
-            store(bsdf.density::<T>(o, w), out, i, len);
+            store(s.density::<T>(o, w), out, i, len);
         });
         !bad.any()
     }
@@ -415,11 +438,19 @@ impl Kernel for Sample<'_> {
     type Output = ();
     #[inline(always)]
     fn run<T: Real>(self) {
+        with_scatter::<T, _>(self.bsdf, self)
+    }
+}
+
+impl Loop for Sample<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Real, S: BsdfLike>(self, sc: &S) {
         let Sample { bsdf, wo, uc, u, mode, out, mut flags } = self;
         let kinds = bsdf.flags();
         let SampleOut { wi: [wx, wy, wz], weight: [r, g, b], pdf } = out;
         chunks!(T, wo[0].len(), |i, len| {
-            let s: Sampled<T> = bsdf.sample::<T>(
+            let s: Sampled<T> = sc.sample::<T>(
                 load3(wo, i, len),
                 load(uc, i, len, 0.5),
                 [load(u[0], i, len, 0.5), load(u[1], i, len, 0.5)],

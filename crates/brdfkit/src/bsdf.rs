@@ -20,6 +20,54 @@ pub struct Component {
     pub bxdf: Bxdf,
 }
 
+/// A component seen as its concrete model type with its weight: the batch loops run a
+/// single-component BSDF as this (through `Bxdf::visit`), so that the loop is compiled for one
+/// model with its parameters hoisted, and `Bsdf::sample` samples such a BSDF with it.
+pub(crate) struct Weighted<'a, M> {
+    pub model: &'a M,
+    pub weight: Rgb,
+}
+
+/// What the batch loops evaluate: a whole BSDF, or one [`Weighted`] model.
+pub(crate) trait BsdfLike {
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T>;
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T;
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T>;
+}
+
+impl<M: Model> BsdfLike for Weighted<'_, M> {
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
+        self.model.eval(wo, wi, mode).tint(self.weight)
+    }
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        self.model.density(wo, wi)
+    }
+    /// One component is sampled with probability 1: its own sample, weighted.
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        let mut s = self.model.sample(wo, uc, u, mode);
+        s.f = s.f.tint(self.weight);
+        s.checked()
+    }
+}
+
+impl BsdfLike for Bsdf {
+    #[inline(always)]
+    fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
+        Bsdf::eval(self, wo, wi, mode)
+    }
+    #[inline(always)]
+    fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        Bsdf::density(self, wo, wi)
+    }
+    #[inline(always)]
+    fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
+        Bsdf::sample(self, wo, uc, u, mode)
+    }
+}
+
 /// A weighted sum of BxDFs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bsdf {
@@ -112,9 +160,7 @@ impl Bsdf {
     #[inline(always)]
     pub fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
         if let [c] = self.components.as_slice() {
-            let mut s = c.bxdf.sample(wo, uc, u, mode);
-            s.f = s.f.tint(c.weight);
-            return s.checked();
+            return Weighted { model: &c.bxdf, weight: c.weight }.sample(wo, uc, u, mode);
         }
         let mut out = Sampled::none();
         let mut lo = 0.0;

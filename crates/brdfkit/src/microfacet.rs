@@ -50,10 +50,12 @@ impl MicrofacetDistribution {
                 cos_power(h, len2, e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
             }
             Beckmann { alpha_x, alpha_y } => {
-                // tan^2 theta (cos^2 phi/ax^2 + sin^2 phi/ay^2) and 1/cos^4 theta from h.
-                let z2 = z * z;
-                let e = ((h.x * T::c(1.0 / alpha_x)).sqr() + (h.y * T::c(1.0 / alpha_y)).sqr()) / z2;
-                (-e).exp() * (len2 * len2) / (z2 * z2) * T::c(1.0 / (PI * alpha_x * alpha_y))
+                // tan^2 theta (cos^2 phi/ax^2 + sin^2 phi/ay^2) and 1/cos^4 theta from h, with
+                // one division.
+                let inv_z2 = (z * z).recip();
+                let e = ((h.x * T::c(1.0 / alpha_x)).sqr() + (h.y * T::c(1.0 / alpha_y)).sqr()) * inv_z2;
+                let sec2 = len2 * inv_z2;
+                (-e).exp() * (sec2 * sec2) * T::c(1.0 / (PI * alpha_x * alpha_y))
             }
             Ggx { alpha_x, alpha_y } => {
                 // 1 / (pi ax ay (x^2/ax^2 + y^2/ay^2 + z^2)^2) of the unit vector, from h.
@@ -81,7 +83,8 @@ impl MicrofacetDistribution {
                 // written with erfc for large a, so that |cos| Lambda =
                 // (s exp(-a^2)/sqrt(pi) - |cos| erfc(a)) / 2.
                 let a = c / s;
-                let l = (s * (-a * a).exp() * T::c(1.0 / PI.sqrt()) - c * a.erfc()) * T::c(0.5);
+                let (gauss, erfc) = a.gauss_erfc();
+                let l = (s * gauss * T::c(1.0 / PI.sqrt()) - c * erfc) * T::c(0.5);
                 c + T::select(s.gt(T::zero()), l.max(T::zero()), T::zero())
             }
             Ggx { alpha_x, alpha_y } => {
@@ -135,6 +138,24 @@ impl MicrofacetDistribution {
             }
         };
         v.keep(wh.z.gt(T::zero())).finite_or_zero()
+    }
+
+    /// The density of wi = reflect(wo, wh) when wh is drawn by `sample_wh`, per unit solid angle
+    /// of wi: pdf_wh(wh) / (4 wo.wh) at the half vector of unit `wo` and `wi`, for wo above the
+    /// surface (0 below it, or where wo.wh <= 0). For the visible normals of Beckmann and GGX,
+    /// pdf_wh = (wo.wh) D(wh) / A(wo) with A(wo) = cos(theta_o) (1 + Lambda(wo)), so that the
+    /// density is D(wh) / (4 A(wo)), with no normalised half vector needed.
+    #[inline(always)]
+    pub fn pdf_reflected<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
+        let h = wo + wi;
+        let v = match *self {
+            Beckmann { .. } | Ggx { .. } => self.d(h) / (T::c(4.0) * self.cos_one_plus_lambda(wo)),
+            Blinn { .. } | AshikhminShirley { .. } => {
+                let wh = h * h.length_squared().sqrt().recip();
+                self.pdf_wh(wo, wh) / (T::c(4.0) * wo.dot(wh))
+            }
+        };
+        v.keep(wo.z.gt(T::zero()) & wo.dot(h).gt(T::zero())).finite_or_zero()
     }
 
     /// `d` of an f64 direction.
@@ -490,6 +511,27 @@ mod tests {
                 let wo = spherical_direction(theta, 0.3);
                 let v = integrate_hemisphere(|w| d.pdf_wh::<f64>(wo.into(), w.into()));
                 assert!((v - 1.0).abs() < 2e-3, "{d:?} theta {theta}: {v}");
+            }
+        }
+    }
+
+    /// The reflection density's short form equals pdf_wh(wh) / (4 wo.wh) at the normalised half
+    /// vector, and is 0 for wo below the surface or wi = -wo.
+    #[test]
+    fn reflected_density_is_the_half_vector_density_over_four_cos() {
+        let mut s = Sampler::new(3, 11);
+        for d in all() {
+            for _ in 0..2000 {
+                let wo = spherical_direction(1.55 * s.next_1d(), 2.0 * PI * s.next_1d());
+                let wi = spherical_direction(3.1 * s.next_1d(), 2.0 * PI * s.next_1d());
+                let wh = (wo + wi).normalize();
+                let oh = wo.dot(wh);
+                let want = if oh > 0.0 { d.pdf_wh::<f64>(wo.into(), wh.into()) / (4.0 * oh) } else { 0.0 };
+                let got = d.pdf_reflected::<f64>(wo.into(), wi.into());
+                assert!((got - want).abs() <= 1e-12 * want.abs() + 1e-300, "{d:?} {wo:?} {wi:?}: {got} vs {want}");
+                let below = Vec3::new(wo.x, wo.y, -wo.z);
+                assert_eq!(d.pdf_reflected::<f64>(below.into(), wi.into()), 0.0);
+                assert_eq!(d.pdf_reflected::<f64>(wo.into(), (-wo).into()), 0.0);
             }
         }
     }

@@ -72,9 +72,7 @@ impl Model for FresnelBlend {
 
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
-        let wh = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
-        let oh = wo.dot(wh);
-        let glossy = (self.distribution.pdf_wh(wo, wh) / (T::c(4.0) * oh)).keep(oh.gt(T::zero()));
+        let glossy = self.distribution.pdf_reflected(wo, wi);
         two_lobe_density(0.5, wi.z, glossy).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
     }
 }

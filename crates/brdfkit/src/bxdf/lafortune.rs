@@ -74,9 +74,18 @@ impl Model for Lafortune {
         let mut v = C3::c(self.diffuse * FRAC_1_PI);
         let (x, y, z) = (wo.x * wi.x, wo.y * wi.y, wo.z * wi.z);
         for l in &self.lobes {
+            // A channel with the previous one's coefficients and exponent has its value: a grey
+            // lobe costs one power, not three.
+            let mut p = T::zero();
             for c in 0..3 {
-                let base = x * T::c(l.cx[c]) + y * T::c(l.cy[c]) + z * T::c(l.cz[c]);
-                v.0[c] += base.max(T::zero()).powf(T::c(l.exponent[c])).keep(base.gt(T::zero()));
+                let same = c > 0
+                    && (l.cx[c], l.cy[c], l.cz[c], l.exponent[c])
+                        == (l.cx[c - 1], l.cy[c - 1], l.cz[c - 1], l.exponent[c - 1]);
+                if !same {
+                    let base = x * T::c(l.cx[c]) + y * T::c(l.cy[c]) + z * T::c(l.cz[c]);
+                    p = base.max(T::zero()).powf(T::c(l.exponent[c])).keep(base.gt(T::zero()));
+                }
+                v.0[c] += p;
             }
         }
         v.keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()

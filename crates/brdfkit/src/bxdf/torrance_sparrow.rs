@@ -127,10 +127,7 @@ impl Model for TorranceSparrow {
 
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
-        let wh = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
-        let oh = wo.dot(wh);
-        let valid = wo.z.gt(T::zero()) & wi.z.gt(T::zero()) & oh.gt(T::zero());
-        (self.distribution.pdf_wh(wo, wh) / (T::c(4.0) * oh)).keep(valid).finite_or_zero()
+        self.distribution.pdf_reflected(wo, wi).keep(wi.z.gt(T::zero()))
     }
 }
 

@@ -136,6 +136,9 @@ pub trait Real:
     fn asin(self) -> Self;
     fn erf(self) -> Self;
     fn erfc(self) -> Self;
+    /// exp(-x^2) and erfc(x) together (Beckmann's Smith term needs both): the lanes compute
+    /// erfc as exp(-x^2) times a polynomial, so the two share one exponential.
+    fn gauss_erfc(self) -> (Self, Self);
     /// Inverse error function on (-1, 1), +-infinity at +-1.
     fn erfinv(self) -> Self;
     /// Values of `table` at the indices `idx` (integer-valued; clamped into the table, NaN to 0).

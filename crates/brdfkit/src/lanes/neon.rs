@@ -299,6 +299,10 @@ impl Real for F32x4 {
         super::poly::erfc(self)
     }
     #[inline(always)]
+    fn gauss_erfc(self) -> (F32x4, F32x4) {
+        super::poly::gauss_erfc(self)
+    }
+    #[inline(always)]
     fn erfinv(self) -> F32x4 {
         super::poly::erfinv(self)
     }

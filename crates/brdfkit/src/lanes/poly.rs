@@ -1,8 +1,8 @@
 //! Single-precision elementary functions over f32 lanes, written once over [`Lanes`].
 //!
 //! Range reductions and minimax polynomials of Moshier's Cephes library (expf, logf, sinf,
-//! cosf, atanf), the Chebyshev fit of erfc of Press et al., "Numerical Recipes" (2nd ed., 6.2,
-//! fractional error below 1.2e-7), and Giles's single-precision erfinv ("Approximating the
+//! cosf, atanf), erfc through a polynomial for the scaled erfcx in the variable of Press et al.'s
+//! Chebyshev fit ("Numerical Recipes", 2nd ed., 6.2), and Giles's single-precision erfinv ("Approximating the
 //! erfinv function", GPU Computing Gems, 2011). Each is within a few ulp of the correctly
 //! rounded result on its range (checked against f64 at every level in `tests.rs`).
 
@@ -158,29 +158,46 @@ pub fn asin<T: Lanes>(x: T) -> T {
     atan2(x, ((T::one() - x) * (T::one() + x)).safe_sqrt())
 }
 
-/// erfc(x): t exp(-x^2 + P(t)) with t = 1 / (1 + |x|/2) (Numerical Recipes' erfcc), reflected
-/// as 2 - erfc(-x) for negative x.
+/// exp(-x^2) and erfc(x), which share the exponential. For z = |x|, erfc(z) = exp(-z^2)
+/// erfcx(z), and the scaled function is erfcx(z) = t q(t) in Press et al.'s variable
+/// t = 1 / (1 + z/2), with q a degree-10 polynomial fitted here to erfcx(z) / t on t in (0, 1]
+/// (relative error 1.1e-8 in exact arithmetic; erfcx(z) is 1/(z sqrt(pi)) (1 + O(z^-2)) as
+/// z grows, so q stays smooth at t = 0). The rounding of z^2 is carried into the exponential as
+/// e^-(hi + lo) = e^-hi (1 - lo) where the level has FMA (lo = 0 without). erfc(-z) = 2 - erfc(z);
+/// z is capped at 10, where both results are 0 in f32, so that infinities give no NaN.
 #[inline(always)]
-pub fn erfc<T: Lanes>(x: T) -> T {
-    let z = x.abs();
+pub fn gauss_erfc<T: Lanes>(x: T) -> (T, T) {
+    // `min` returns its argument when either is NaN: NaN stays NaN.
+    let z = T::c(10.0).min(x.abs());
+    let hi = z * z;
+    let lo = z.mul_add(z, -hi);
+    let e = exp(-hi);
+    let e = e.mul_add(-lo, e);
     let t = (T::c(0.5).mul_add(z, T::one())).recip();
-    let p = horner(
+    let q = horner(
         t,
         &[
-            0.170_872_77,
-            -0.822_152_23,
-            1.488_515_87,
-            -1.135_203_98,
-            0.278_868_07,
-            -0.186_288_06,
-            0.096_784_18,
-            0.374_091_96,
-            1.000_023_68,
-            -1.265_512_23,
+            4.236_319_020_1e-2,
+            -2.309_037_148_1e-1,
+            4.862_629_980_7e-1,
+            -4.470_614_784e-1,
+            1.271_395_081_4e-1,
+            -5.725_067_054_5e-2,
+            9.300_455_475_1e-2,
+            1.753_763_389_8e-1,
+            2.468_806_169_4e-1,
+            2.820_938_519_3e-1,
+            2.820_947_948e-1,
         ],
     );
-    let v = t * exp(p - z * z);
-    T::select(x.lt(T::zero()), T::c(2.0) - v, v)
+    let v = e * (t * q);
+    (e, T::select(x.lt(T::zero()), T::c(2.0) - v, v))
+}
+
+/// erfc(x) (`gauss_erfc`).
+#[inline(always)]
+pub fn erfc<T: Lanes>(x: T) -> T {
+    gauss_erfc(x).1
 }
 
 /// erf(x): 1 - erfc(x), and its Taylor series below |x| = 1/2 where that difference would lose

@@ -221,6 +221,10 @@ impl Real for f64 {
         libm::erfc(self)
     }
     #[inline(always)]
+    fn gauss_erfc(self) -> (f64, f64) {
+        ((-self * self).exp(), libm::erfc(self))
+    }
+    #[inline(always)]
     fn erfinv(self) -> f64 {
         crate::math::erfinv(self)
     }

@@ -16,6 +16,7 @@ enum Op {
     Asin,
     Erf,
     Erfc,
+    Gauss,
     Erfinv,
     Floor,
     Sqrt,
@@ -23,7 +24,7 @@ enum Op {
     Gather,
 }
 
-const OPS: [Op; 15] = [
+const OPS: [Op; 16] = [
     Op::Exp,
     Op::Ln,
     Op::Pow,
@@ -34,6 +35,7 @@ const OPS: [Op; 15] = [
     Op::Asin,
     Op::Erf,
     Op::Erfc,
+    Op::Gauss,
     Op::Erfinv,
     Op::Floor,
     Op::Sqrt,
@@ -68,6 +70,19 @@ impl Kernel for Eval<'_> {
                 Op::Asin => x.asin(),
                 Op::Erf => x.erf(),
                 Op::Erfc => x.erfc(),
+                // The exponential that `gauss_erfc` shares with its erfc, which must equal `erfc`.
+                Op::Gauss => {
+                    let (g, e) = x.gauss_erfc();
+                    for l in 0..T::LANES {
+                        let (a, b) = (e.lane(l), x.erfc().lane(l));
+                        assert!(
+                            a == b || (a.is_nan() && b.is_nan()),
+                            "gauss_erfc({}) gives erfc {a}, erfc {b}",
+                            x.lane(l)
+                        );
+                    }
+                    g
+                }
                 Op::Erfinv => x.erfinv(),
                 Op::Floor => x.floor(),
                 Op::Sqrt => x.sqrt(),
@@ -110,7 +125,13 @@ fn cases(op: Op) -> (Vec<f64>, Vec<f64>, f64, f64) {
         }
         Op::Acos | Op::Asin => (lin(-1.0, 1.0, 20001), vec![0.0; 20001], 0.0, 6e-7),
         Op::Erf => (lin(-6.0, 6.0, 20001), vec![0.0; 20001], 4e-7, 1e-30),
-        Op::Erfc => (lin(-6.0, 9.0, 20001), vec![0.0; 20001], 4e-7, 1e-38),
+        // With the infinities and NaN, which give 2, 0 and NaN (exp(-x^2): 0, 0, NaN).
+        Op::Erfc | Op::Gauss => {
+            let mut xs = lin(-6.0, 9.0, 20001);
+            xs.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 12.0, -12.0, 1e30]);
+            let n = xs.len();
+            (xs, vec![0.0; n], 4e-7, 1e-38)
+        }
         Op::Erfinv => (lin(-0.999_999, 0.999_999, 20001), vec![0.0; 20001], 2e-6, 1e-30),
         Op::Floor => {
             (lin(-1e7, 1e7, 20001).into_iter().chain(lin(-3.0, 3.0, 2001)).collect(), vec![0.0; 22002], 0.0, 0.0)
@@ -133,6 +154,7 @@ fn reference(op: Op, x: f64, y: f64, table: &[f32]) -> f64 {
         Op::Asin => x.asin(),
         Op::Erf => libm::erf(x),
         Op::Erfc => libm::erfc(x),
+        Op::Gauss => (-x * x).exp(),
         Op::Erfinv => crate::math::erfinv(x),
         Op::Floor => x.floor(),
         Op::Sqrt => x.sqrt(),
@@ -181,7 +203,7 @@ fn every_level_agrees_with_f64() {
                     // erfc's with x^2, the rounding of the exponent of exp(-x^2).
                     let rel = match op {
                         Op::Pow => rel * (1.0 + (yr[k] * xr[k].ln()).abs()),
-                        Op::Erfc => rel * (1.0 + xr[k] * xr[k]),
+                        Op::Erfc | Op::Gauss => rel * (1.0 + (xr[k] * xr[k]).min(100.0)),
                         _ => rel,
                     };
                     let tol = if lanes { rel * want.abs() + abs.max(1e-300) } else { 1e-14 * want.abs() + 1e-300 };

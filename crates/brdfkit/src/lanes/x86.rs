@@ -155,6 +155,10 @@ macro_rules! elementary {
             super::poly::erfc(self)
         }
         #[inline(always)]
+        fn gauss_erfc(self) -> (Self, Self) {
+            super::poly::gauss_erfc(self)
+        }
+        #[inline(always)]
         fn erfinv(self) -> Self {
             super::poly::erfinv(self)
         }
