@@ -343,7 +343,7 @@ trait Loop {
 /// Run `l` with the BSDF's one component as its concrete model (`Bxdf::visit`), so that the loop
 /// is compiled for that model, or with the whole BSDF for a mix.
 #[inline(always)]
-fn with_scatter<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
+fn run_loop<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
     struct One<T, L> {
         l: L,
         weight: Rgb,
@@ -375,7 +375,7 @@ impl<D: Directions, O: RgbOut> Kernel for Eval<'_, D, O> {
     type Output = bool;
     #[inline(always)]
     fn run<T: Real>(self) -> bool {
-        with_scatter::<T, _>(self.bsdf, self)
+        run_loop::<T, _>(self.bsdf, self)
     }
 }
 
@@ -405,7 +405,7 @@ impl<D: Directions> Kernel for Density<'_, D> {
     type Output = bool;
     #[inline(always)]
     fn run<T: Real>(self) -> bool {
-        with_scatter::<T, _>(self.bsdf, self)
+        run_loop::<T, _>(self.bsdf, self)
     }
 }
 
@@ -438,7 +438,7 @@ impl Kernel for Sample<'_> {
     type Output = ();
     #[inline(always)]
     fn run<T: Real>(self) {
-        with_scatter::<T, _>(self.bsdf, self)
+        run_loop::<T, _>(self.bsdf, self)
     }
 }
 

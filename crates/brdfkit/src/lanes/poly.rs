@@ -1,10 +1,11 @@
 //! Single-precision elementary functions over f32 lanes, written once over [`Lanes`].
 //!
 //! Range reductions and minimax polynomials of Moshier's Cephes library (expf, logf, sinf,
-//! cosf, atanf), erfc through a polynomial for the scaled erfcx in the variable of Press et al.'s
-//! Chebyshev fit ("Numerical Recipes", 2nd ed., 6.2), and Giles's single-precision erfinv ("Approximating the
-//! erfinv function", GPU Computing Gems, 2011). Each is within a few ulp of the correctly
-//! rounded result on its range (checked against f64 at every level in `tests.rs`).
+//! cosf, atanf); erfc as exp(-x^2) times a polynomial for the scaled erfcx, fitted here
+//! (`tools/fit_erfcx.py`) in the variable of Press et al.'s Chebyshev fit ("Numerical Recipes",
+//! 2nd ed., 6.2); and Giles's single-precision erfinv ("Approximating the erfinv function", GPU
+//! Computing Gems, 2011). Each is within a few ulp of the correctly rounded result on its range
+//! (checked against f64 at every level in `tests.rs`).
 
 use super::{Lanes, Real};
 
