@@ -353,7 +353,12 @@ fn run_loop<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
         type Output = L::Output;
         #[inline(always)]
         fn visit<M: Model>(self, m: &M) -> L::Output {
-            self.l.run::<T, _>(&Weighted { model: m, weight: self.weight })
+            // A copy on this stack frame (cheap: measured data is shared through an `Arc`),
+            // which the loop's stores cannot alias, so that the compiler keeps the model's
+            // parameters, and what the model derives from them, in registers across the loop
+            // instead of reloading and recomputing them for every group of lanes.
+            let local = m.clone();
+            self.l.run::<T, _>(&Weighted { model: &local, weight: self.weight })
         }
     }
     match bsdf.components() {

@@ -241,7 +241,7 @@ pub enum Reciprocity {
 ///
 /// Directions are unit vectors in the local frame (callers normalise). Every method returns
 /// finite, non-negative values for any input, zero where the model does not scatter.
-pub trait Model {
+pub trait Model: Clone {
     /// The lobes the model has.
     fn flags(&self) -> BxdfFlags;
     /// f(wo, wi), excluding the cosine; zero for delta lobes.
