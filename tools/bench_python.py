@@ -9,7 +9,10 @@ passes after one warm-up. The two sides alternate for `rounds` rounds (the machi
 drifts), and the ratio printed is the median of the rounds' ratios. The Python side hands (N, 3) C-contiguous float32 arrays to
 `m.eval` and gets an (N, 3) float32 array back (the conversion to the batch path's
 structure-of-arrays buffers included); `brdfkit bench` times `f_batch` on arrays already in
-structure-of-arrays form.
+structure-of-arrays form. Each round also times `brdfkit bench --layout rows`, the same row entry
+points that `m.eval` calls on rows already in memory: the ratio of `m.eval` to it is what Python
+adds, and the ratio of it to the first is what the (N, 3) layout costs (reading x and y, and the
+checks of each row, where a model's f needs only z, or no direction at all).
 """
 
 import argparse
@@ -43,9 +46,9 @@ def main():
     ap.add_argument("--op", default="f", choices=["f", "pdf"])
     a = ap.parse_args()
 
-    def bench():
+    def bench(layout="soa"):
         out = subprocess.run(
-            [a.bin, "bench", a.material, "--n", str(a.n), "--reps", str(a.reps), "--op", a.op],
+            [a.bin, "bench", a.material, "--n", str(a.n), "--reps", str(a.reps), "--op", a.op, "--layout", layout],
             capture_output=True, text=True, check=True,
         ).stdout
         return dict(line.split(": ", 1) for line in out.strip().splitlines())
@@ -72,18 +75,22 @@ def main():
     for r in range(a.rounds):
         fields = bench()
         rust = float(fields["evals_per_second"])
+        rows_rate = float(bench("rows")["evals_per_second"])
         # A new output array each call (what `f = m.eval(wo, wi)` does), and a preallocated one
         # (`out=`), as `brdfkit bench` reuses its output buffers.
         py, f = timed()
         py_out, _ = timed(out=buf)
-        rows.append((rust, py, py_out))
+        rows.append((rust, py, py_out, rows_rate))
         if r == 0:
             print(f"simd: {fields['simd']}   threads: {fields['threads']}   path: {fields['path']}")
         print(f"round {r + 1}: brdfkit bench {rust:.4e}   m.{name}(wo, wi) {py:.4e} ({py / rust:.3f})   "
-              f"m.{name}(wo, wi, out=buf) {py_out:.4e} ({py_out / rust:.3f})")
+              f"m.{name}(wo, wi, out=buf) {py_out:.4e} ({py_out / rust:.3f})   "
+              f"bench --layout rows {rows_rate:.4e} ({rows_rate / rust:.3f})")
     med = lambda v: float(np.median(v))
-    print(f"median ratio m.{name}(wo, wi) / bench: {med([p / b for b, p, _ in rows]):.3f}")
-    print(f"median ratio m.{name}(wo, wi, out=buf) / bench: {med([q / b for b, _, q in rows]):.3f}")
+    print(f"median ratio m.{name}(wo, wi) / bench: {med([p / b for b, p, _, _ in rows]):.3f}")
+    print(f"median ratio m.{name}(wo, wi, out=buf) / bench: {med([q / b for b, _, q, _ in rows]):.3f}")
+    print(f"median ratio bench --layout rows / bench: {med([w / b for b, _, _, w in rows]):.3f}")
+    print(f"median ratio m.{name}(wo, wi) / bench --layout rows: {med([p / w for _, p, _, w in rows]):.3f}")
     print(f"checksum {float(np.sum(f, dtype=np.float64)):.6e}")
 
 

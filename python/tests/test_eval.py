@@ -109,10 +109,11 @@ def test_unnormalised_directions_and_lists():
 def test_float32_rows_in_place_normalise_and_fall_back():
     # Contiguous float32 rows take the batch path's row entry point: scaled rows are normalised,
     # rows whose square overflows float32 (finite, over 1.8e19) take the checked gather, and a
-    # bad row far into a long array is still found and named.
+    # bad row far into a long array is still found and named. 150 000 rows span three of the
+    # row path's tasks (65 536 rows each), and a refused task falls back in blocks of 4096.
     m = brdfkit.Material(GGX_GOLD)
     rng = np.random.default_rng(11)
-    n = 10_000
+    n = 150_000
     wo = directions(rng, n).astype(np.float32)
     wi = directions(rng, n).astype(np.float32)
     f = m.eval(wo, wi)
@@ -121,13 +122,13 @@ def test_float32_rows_in_place_normalise_and_fall_back():
     np.testing.assert_allclose(m.eval(wo * scale, wi), f, rtol=2e-3, atol=1e-5 * f.max())
     np.testing.assert_allclose(m.pdf(wo, wi * scale), p, rtol=2e-3, atol=1e-5 * p.max())
     big = wi.copy()
-    big[7777] *= np.float32(1e25)
+    big[77_777] *= np.float32(1e25)
     np.testing.assert_allclose(m.eval(wo, big), f, rtol=2e-3, atol=1e-5 * f.max())
     np.testing.assert_allclose(m.pdf(wo, big), p, rtol=2e-3, atol=1e-5 * p.max())
     bad = wi.copy()
-    bad[9001] = 0
-    raises("wi[9001] has zero length", m.eval, wo, bad)
-    raises("wi[9001] has zero length", m.pdf, wo, bad)
+    bad[140_001] = 0
+    raises("wi[140001] has zero length", m.eval, wo, bad)
+    raises("wi[140001] has zero length", m.pdf, wo, bad)
     # The f64 path agrees with the rows to float32 precision.
     np.testing.assert_allclose(f, m.eval(wo.astype(np.float64), wi.astype(np.float64)), rtol=2e-3, atol=1e-5 * f.max())
 

@@ -209,3 +209,25 @@ fn bench_prints_throughput() {
     assert!(out.lines().any(|l| l.starts_with("simd: ")), "{out}");
     assert!(out.lines().any(|l| l.starts_with("path: ")), "{out}");
 }
+
+#[test]
+fn bench_rows_layout_computes_the_same_values() {
+    // The same pairs as rows of three (the Python module's path) give the same values as the
+    // three arrays: equal checksums, up to the order of the sum.
+    for m in ["ggx-gold", "plastic-mix", "lambertian"] {
+        for op in ["f", "pdf"] {
+            let sum = |layout: &str| -> f64 {
+                let o =
+                    brdfkit_stdin(&["bench", m, "--n", "50000", "--reps", "1", "--op", op, "--layout", layout], None);
+                assert!(o.status.success(), "{}", stderr(&o));
+                let out = stdout(&o);
+                assert!(out.lines().any(|l| l == format!("layout: {layout}")), "{out}");
+                out.lines().find_map(|l| l.strip_prefix("checksum: ")).unwrap().parse().unwrap()
+            };
+            let (a, b) = (sum("soa"), sum("rows"));
+            assert!(a > 0.0 && (a - b).abs() <= 1e-6 * a, "{m} {op}: {a} vs {b}");
+        }
+    }
+    let o = brdfkit_stdin(&["bench", "lambertian", "--op", "sample", "--layout", "rows"], None);
+    one_line_error(&o, "--layout rows is for --op f and --op pdf");
+}

@@ -277,12 +277,14 @@ impl Directions for Rows<'_> {
         let v = V3::new(x, y, z);
         let l2 = v.dot(v);
         let unit = (l2 - T::one()).abs().le(T::c(8.0 * f32::EPSILON as f64));
-        let bad = !(l2.gt(T::zero()) & l2.is_finite());
-        if (unit | bad).all() {
-            return (v, bad);
+        if unit.all() {
+            // The common case, tested first with the fewest instructions: a row within the
+            // tolerance is neither zero nor infinite nor NaN.
+            return (v, T::Mask::splat(false));
         }
         // A row whose square overflows f32 (finite, over about 1.8e19) counts as bad too: the
         // caller decides on such rows with a check in f64.
+        let bad = !(l2.gt(T::zero()) & l2.is_finite());
         (V3::select(unit, v, v * l2.sqrt().recip()), bad)
     }
 }
@@ -311,21 +313,8 @@ impl RgbOut for RowsOut<'_> {
     #[inline(always)]
     fn store<T: Real>(&mut self, v: C3<T>, i: usize, len: usize) {
         let dst = &mut self.rows[3 * i..3 * (i + len)];
-        #[cfg(target_arch = "x86_64")]
-        if self.stream && len == T::LANES && len % 4 == 0 && (dst.as_ptr() as usize) % 16 == 0 {
-            // The lane types have no streaming store, hence the intrinsic.
-            use std::arch::x86_64::{_mm_loadu_ps, _mm_stream_ps};
-            let mut t = [0.0f32; 48];
-            T::store_rows(v.0, &mut t[..3 * len]);
-            for (q, d) in dst.chunks_exact_mut(4).enumerate() {
-                // SAFETY: SSE is part of x86-64; `d` is 4 floats at a 16-byte aligned address
-                // (the start is aligned and each chunk is 16 bytes), and `t` holds 3 * len.
-                unsafe { _mm_stream_ps(d.as_mut_ptr(), _mm_loadu_ps(t.as_ptr().add(4 * q))) };
-            }
-            return;
-        }
         if len == T::LANES {
-            return T::store_rows(v.0, dst);
+            return if self.stream { T::stream_rows(v.0, dst) } else { T::store_rows(v.0, dst) };
         }
         // The tail, through whole lanes on the stack.
         let mut t = [0.0f32; 48];

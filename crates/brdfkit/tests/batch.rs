@@ -97,9 +97,11 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
                 assert_eq!(&out[3 * k..3 * k + 3], &[r[k], g[k], bb[k]], "{name} {level} f row {k}");
                 assert_eq!(pdf_rows[k].to_bits(), pdf[k].to_bits(), "{name} {level} pdf row {k}");
             }
-            // Streamed stores give the same rows, into an aligned buffer and one 12 bytes off.
-            let mut streamed = vec![0f32; 3 * n + 3];
-            for at in [0, 3] {
+            // Streamed stores give the same rows, at every alignment of a float within 32 bytes
+            // (aligned ones stream, others take plain stores).
+            let mut streamed = vec![0f32; 3 * n + 16];
+            let base = (32 - streamed.as_ptr() as usize % 32) % 32 / 4;
+            for at in base..base + 8 {
                 streamed.fill(-1.0);
                 let dst = &mut streamed[at..at + 3 * n];
                 assert!(f_rows_streamed_at(&b, level, &wo, &wi, TransportMode::Radiance, dst));

@@ -4,7 +4,7 @@
 use crate::common;
 use anyhow::Result;
 use brdfkit::TransportMode;
-use brdfkit::batch::{SampleOut, pdf_batch, sample_batch};
+use brdfkit::batch::{SampleOut, f_rows_at, f_rows_streamed_at, pdf_batch, pdf_rows_at, sample_batch};
 use brdfkit::lanes::Level;
 use brdfkit::sampling::{Sampler, sample_uniform_hemisphere};
 use rayon::prelude::*;
@@ -25,6 +25,11 @@ pub struct Args {
     /// pre-generated random numbers, storing wi, the weight and the pdf)
     #[arg(long, default_value = "f", value_parser = ["f", "pdf", "sample"])]
     op: String,
+    /// How directions and results are held: soa (three arrays, `f_batch`) or rows (rows of
+    /// three, as numpy's (N, 3) arrays: `f_rows_at` / `pdf_rows_at`, the path of the Python
+    /// module's eval and pdf; f and pdf only)
+    #[arg(long, default_value = "soa", value_parser = ["soa", "rows"])]
+    layout: String,
     /// One JSON object on stdout instead of `key: value` lines
     #[arg(long)]
     json: bool,
@@ -39,6 +44,9 @@ const CHUNK: usize = 1 << 16;
 pub fn run(a: Args) -> Result<()> {
     let (_, bsdf) = common::material(&a.material)?;
     let n = a.n;
+    if a.layout == "rows" && a.op == "sample" {
+        anyhow::bail!("--layout rows is for --op f and --op pdf (sampling takes three arrays)");
+    }
     // Directions, structure of arrays, generated outside the timed region.
     let mut dirs: Vec<Vec<f32>> = (0..6).map(|_| vec![0f32; n]).collect();
     {
@@ -78,6 +86,9 @@ pub fn run(a: Args) -> Result<()> {
             },
         );
     }
+    if a.layout == "rows" {
+        return run_rows(&a, &bsdf, dirs);
+    }
     let mut outs: Vec<Vec<f32>> = (0..n_out).map(|_| vec![0f32; n]).collect();
     let op = a.op.as_str();
     let pass = |outs: &mut Vec<Vec<f32>>| {
@@ -109,15 +120,7 @@ pub fn run(a: Args) -> Result<()> {
             }
         });
     };
-    if !a.quiet {
-        eprintln!(
-            "note: {n} pairs, {} timed repetitions after a warm-up, {} at {} on {} threads",
-            a.reps,
-            op,
-            Level::active(),
-            rayon::current_num_threads()
-        );
-    }
+    note(&a, n);
     pass(&mut outs); // warm-up
     let mut rates = Vec::with_capacity(a.reps);
     for _ in 0..a.reps {
@@ -125,6 +128,76 @@ pub fn run(a: Args) -> Result<()> {
         pass(&mut outs);
         rates.push(n as f64 / t.elapsed().as_secs_f64());
     }
+    report(&a, &bsdf, n, rates, &outs.iter().map(|v| &v[..]).collect::<Vec<_>>())
+}
+
+/// The timed passes of `--layout rows`: the directions as rows of three, the results as rows
+/// (f) or one value a pair (pdf).
+fn run_rows(a: &Args, bsdf: &brdfkit::Bsdf, dirs: Vec<Vec<f32>>) -> Result<()> {
+    let n = a.n;
+    // Rows start on a 64-byte boundary, as numpy's large arrays and the Python module's result
+    // arrays do (a vector's loads and non-temporal stores then do not straddle cache lines).
+    let aligned = |len: usize| {
+        let v = vec![0f32; len + 16];
+        let at = (64 - v.as_ptr() as usize % 64) % 64 / 4;
+        (v, at)
+    };
+    let interleave = |k: usize| {
+        let (mut v, at) = aligned(3 * n);
+        for (j, x) in v[at..at + 3 * n].iter_mut().enumerate() {
+            *x = dirs[3 * k + j % 3][j / 3];
+        }
+        (v, at)
+    };
+    let ((wo, o_at), (wi, i_at)) = (interleave(0), interleave(1));
+    let (wo, wi) = (&wo[o_at..o_at + 3 * n], &wi[i_at..i_at + 3 * n]);
+    drop(dirs);
+    let per = if a.op == "f" { 3 } else { 1 };
+    let (mut out, at) = aligned(per * n);
+    let level = Level::active();
+    // Results of 64 MiB or more are written with non-temporal stores, the choice the Python
+    // module's eval makes.
+    let rows_at = if 4 * per * n >= 64 << 20 { f_rows_streamed_at } else { f_rows_at };
+    let pass = |out: &mut [f32]| {
+        out.par_chunks_mut(per * CHUNK).enumerate().for_each(|(c, o)| {
+            let (lo, m) = (c * CHUNK, o.len() / per);
+            let (wo, wi) = (&wo[3 * lo..3 * (lo + m)], &wi[3 * lo..3 * (lo + m)]);
+            let ok = if per == 3 {
+                rows_at(bsdf, level, wo, wi, TransportMode::Radiance, o)
+            } else {
+                pdf_rows_at(bsdf, level, wo, wi, o)
+            };
+            debug_assert!(ok, "unit directions are accepted");
+        });
+    };
+    let out = &mut out[at..at + per * n];
+    note(a, n);
+    pass(out); // warm-up
+    let mut rates = Vec::with_capacity(a.reps);
+    for _ in 0..a.reps {
+        let t = Instant::now();
+        pass(out);
+        rates.push(n as f64 / t.elapsed().as_secs_f64());
+    }
+    report(a, bsdf, n, rates, &[out])
+}
+
+fn note(a: &Args, n: usize) {
+    if !a.quiet {
+        eprintln!(
+            "note: {n} pairs, {} timed repetitions after a warm-up, {} at {} on {} threads, {} layout",
+            a.reps,
+            a.op,
+            Level::active(),
+            rayon::current_num_threads(),
+            a.layout
+        );
+    }
+}
+
+/// Print the median and best rates and the checksum of the results.
+fn report(a: &Args, bsdf: &brdfkit::Bsdf, n: usize, mut rates: Vec<f64>, outs: &[&[f32]]) -> Result<()> {
+    let op = a.op.as_str();
     rates.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
     let median = rates[rates.len() / 2];
     let best = rates[rates.len() - 1];
@@ -139,7 +212,8 @@ pub fn run(a: Args) -> Result<()> {
             "pairs": n,
             "repetitions": a.reps,
             "threads": rayon::current_num_threads(),
-            "path": brdfkit::batch::path_name(&bsdf),
+            "path": brdfkit::batch::path_name(bsdf),
+            "layout": a.layout,
             "checksum": checksum,
         });
         writeln!(out, "{v}")?;
@@ -152,7 +226,8 @@ pub fn run(a: Args) -> Result<()> {
     writeln!(out, "pairs: {n}")?;
     writeln!(out, "repetitions: {}", a.reps)?;
     writeln!(out, "threads: {}", rayon::current_num_threads())?;
-    writeln!(out, "path: {}", brdfkit::batch::path_name(&bsdf))?;
+    writeln!(out, "path: {}", brdfkit::batch::path_name(bsdf))?;
+    writeln!(out, "layout: {}", a.layout)?;
     writeln!(out, "checksum: {checksum:.6e}")?;
     common::flush(out)
 }

@@ -13,6 +13,10 @@ use rayon::prelude::*;
 /// Pairs a task works on: its structure-of-arrays buffers (9 x 16 KiB) stay in L2.
 pub const CHUNK: usize = 4096;
 
+/// Pairs a task of contiguous rows works on, which the batch path reads in place (no buffers):
+/// as many as `brdfkit bench` hands a task, so that the tasks' overhead is as small.
+const ROWS_CHUNK: usize = 16 * CHUNK;
+
 /// Results of at least this many bytes are written with non-temporal stores (a few times the
 /// last-level cache of a desktop or laptop CPU).
 const STREAM_BYTES: usize = 64 << 20;
@@ -153,23 +157,13 @@ fn split<const K: usize>(buf: &mut [f32], m: usize) -> [&mut [f32]; K] {
 /// f for the pairs of `out` (3 numbers a pair) through the float32 batch path; false when a
 /// direction is not finite or zero.
 pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f32]) -> bool {
-    let rows = rows_of(wo, wi);
     let level = Level::active();
     // A result much larger than the cache is written past it (non-temporal stores): it would
     // not stay there anyway, and the stores then do not read each line first.
     let rows_at = if 4 * out.len() >= STREAM_BYTES { f_rows_streamed_at } else { f_rows_at };
-    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
-        let lo = c * CHUNK;
+    // Pairs `lo..` of the chunk `o` through the gather into buffers.
+    let gathered = |buf: &mut Vec<f32>, lo: usize, o: &mut [f32]| {
         let m = o.len() / 3;
-        // Contiguous rows: the batch path reads and writes them in place, so that the loads
-        // overlap the arithmetic (a gather into buffers first would not). A chunk it refuses
-        // (a zero or non-finite row, or one whose square overflows f32) takes the checked
-        // gather, which normalises large rows in f64 and finds the bad ones.
-        if let Some((a, b)) = rows
-            && rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o)
-        {
-            return Some(());
-        }
         buf.resize(9 * CHUNK, 0.0);
         let [ox, oy, oz, ix, iy, iz, r, g, b] = split::<9>(buf, m);
         if !gather_unit(wo, lo, [&mut *ox, &mut *oy, &mut *oz]) || !gather_unit(wi, lo, [&mut *ix, &mut *iy, &mut *iz])
@@ -180,21 +174,32 @@ pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f
         scatter_rows(o, r, g, b);
         Some(())
     };
-    // The gather's buffers are allocated once a thread, and only where a chunk needs them.
+    // The gather's buffers are allocated once a thread (`try_for_each_init`), and only where a
+    // chunk needs them.
+    if let Some((a, b)) = rows_of(wo, wi) {
+        // Contiguous rows: the batch path reads and writes them in place, so that the loads
+        // overlap the arithmetic (a gather into buffers first would not). A chunk it refuses
+        // (a zero or non-finite row, or one whose square overflows f32) takes the checked
+        // gather, which normalises large rows in f64 and finds the bad ones.
+        let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
+            let lo = c * ROWS_CHUNK;
+            let m = o.len() / 3;
+            if rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o) {
+                return Some(());
+            }
+            o.chunks_mut(3 * CHUNK).enumerate().try_for_each(|(k, o)| gathered(buf, lo + k * CHUNK, o))
+        };
+        return out.par_chunks_mut(3 * ROWS_CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some();
+    }
+    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| gathered(buf, c * CHUNK, o);
     out.par_chunks_mut(3 * CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
 }
 
 /// The pdf for the pairs of `out` through the float32 batch path, as `eval32`.
 pub fn pdf32(bsdf: &Bsdf, wo: &Src, wi: &Src, out: &mut [f32]) -> bool {
-    let rows = rows_of(wo, wi);
     let level = Level::active();
-    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
-        let (lo, m) = (c * CHUNK, o.len());
-        if let Some((a, b)) = rows
-            && pdf_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], o)
-        {
-            return Some(());
-        }
+    let gathered = |buf: &mut Vec<f32>, lo: usize, o: &mut [f32]| {
+        let m = o.len();
         buf.resize(6 * CHUNK, 0.0);
         let [ox, oy, oz, ix, iy, iz] = split::<6>(buf, m);
         if !gather_unit(wo, lo, [&mut *ox, &mut *oy, &mut *oz]) || !gather_unit(wi, lo, [&mut *ix, &mut *iy, &mut *iz])
@@ -204,6 +209,17 @@ pub fn pdf32(bsdf: &Bsdf, wo: &Src, wi: &Src, out: &mut [f32]) -> bool {
         pdf_batch(bsdf, [&*ox, &*oy, &*oz], [&*ix, &*iy, &*iz], o);
         Some(())
     };
+    if let Some((a, b)) = rows_of(wo, wi) {
+        let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
+            let (lo, m) = (c * ROWS_CHUNK, o.len());
+            if pdf_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], o) {
+                return Some(());
+            }
+            o.chunks_mut(CHUNK).enumerate().try_for_each(|(k, o)| gathered(buf, lo + k * CHUNK, o))
+        };
+        return out.par_chunks_mut(ROWS_CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some();
+    }
+    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| gathered(buf, c * CHUNK, o);
     out.par_chunks_mut(CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
 }
 

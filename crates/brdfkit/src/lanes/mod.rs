@@ -156,9 +156,9 @@ pub trait Real:
     fn unit(u: Self::U) -> Self;
 
     /// `LANES` rows of three consecutive f32 values (x y z x y z ...) split into their x, y and
-    /// z lanes. The default goes through the stack; a level with lane permutes overrides it,
-    /// since a wide load of values just stored one by one stalls (store-to-load forwarding
-    /// fails), which dominated models that do little arithmetic.
+    /// z lanes. The default goes through the stack; a level with shuffles overrides it, since
+    /// a wide load of values just stored one by one stalls (store-to-load forwarding fails),
+    /// which dominated models that do little arithmetic.
     #[inline(always)]
     fn load_rows(s: &[f32]) -> [Self; 3] {
         let n = Self::LANES.max(1);
@@ -179,6 +179,13 @@ pub trait Real:
         for (k, r) in s[..3 * n].chunks_exact_mut(3).enumerate() {
             (r[0], r[1], r[2]) = (c[0][k], c[1][k], c[2][k]);
         }
+    }
+    /// `store_rows` with non-temporal stores, which write past the cache without first reading
+    /// each line, where the level has them and `s` is aligned for them (plain stores
+    /// otherwise). The caller orders them with a fence (x86's `sfence`) before the rows are read.
+    #[inline(always)]
+    fn stream_rows(v: [Self; 3], s: &mut [f32]) {
+        Self::store_rows(v, s)
     }
 
     // ---- derived operations ----

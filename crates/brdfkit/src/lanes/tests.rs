@@ -247,6 +247,46 @@ fn masks_and_selects() {
 }
 
 #[test]
+fn rows_split_and_join_exactly_at_every_level() {
+    struct K;
+    impl Kernel for K {
+        type Output = ();
+        fn run<T: Real>(self) {
+            let n = T::LANES;
+            let rows: Vec<f32> = (0..3 * n).map(|k| k as f32 + 0.25).collect();
+            let v = T::load_rows(&rows);
+            for k in 0..n {
+                for (j, c) in v.iter().enumerate() {
+                    assert_eq!(c.lane(k), rows[3 * k + j] as f64, "component {j} of row {k} ({n} lanes)");
+                }
+            }
+            let mut back = vec![0.0f32; 3 * n];
+            T::store_rows(v, &mut back);
+            assert_eq!(back, rows, "store_rows ({n} lanes)");
+            // Non-temporal stores at every alignment of a float within 64 bytes (aligned ones
+            // stream, others take plain stores).
+            let mut buf = vec![[0.0f32; 16]; 4 + 3 * n / 16];
+            let flat = buf.as_flattened_mut();
+            let base = (64 - flat.as_ptr() as usize % 64) % 64 / 4;
+            for at in base..base + 16 {
+                flat.fill(-1.0);
+                T::stream_rows(v, &mut flat[at..at + 3 * n]);
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: SSE is part of x86-64.
+                unsafe {
+                    std::arch::x86_64::_mm_sfence()
+                };
+                assert_eq!(&flat[at..at + 3 * n], &rows[..], "stream_rows at float {at} ({n} lanes)");
+                assert!(flat[..at].iter().chain(&flat[at + 3 * n..]).all(|&x| x == -1.0), "stream_rows wrote outside");
+            }
+        }
+    }
+    for level in Level::available_levels() {
+        dispatch(level, K);
+    }
+}
+
+#[test]
 fn level_names_parse_and_unknown_levels_are_refused() {
     assert_eq!(Level::parse("auto").unwrap(), Level::best());
     assert_eq!(Level::parse("scalar").unwrap(), Level::Scalar);

@@ -289,6 +289,20 @@ impl Real for F32x16 {
         unsafe { T4.avx512f._mm512_storeu_ps(s.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
+    fn stream_rows(v: [F32x16; 3], s: &mut [f32]) {
+        let s = &mut s[..48];
+        if (s.as_ptr() as usize) % 16 != 0 {
+            return F32x16::store_rows(v, s);
+        }
+        let mut t = [0.0f32; 48];
+        F32x16::store_rows(v, &mut t);
+        for (d, q) in s.chunks_exact_mut(4).zip(t.chunks_exact(4)) {
+            // SAFETY: 4 floats at a 16-byte aligned address (the start is aligned and each
+            // chunk is 16 bytes), and 4 readable ones.
+            unsafe { SSE._mm_stream_ps(d.as_mut_ptr(), SSE._mm_loadu_ps(q.as_ptr())) };
+        }
+    }
+    #[inline(always)]
     fn mul_add(self, a: F32x16, b: F32x16) -> F32x16 {
         F32x16(T4.avx512f._mm512_fmadd_ps(self.0, a.0, b.0))
     }
@@ -488,6 +502,27 @@ vector_mask!(
 );
 
 impl F32x8 {
+    /// Three values as rows: r0 g0 b0 r1 g1 b1 r2 g2, b2 r3 ... r5, g5 b5 ... b7. In-lane
+    /// shuffles build the 4-row blocks r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3 of rows 0-3 in
+    /// the low halves and of rows 4-7 in the high halves; three half swaps put them in order.
+    #[inline(always)]
+    fn interleave(v: [F32x8; 3]) -> [__m256; 3] {
+        let [a, b, c] = v.map(|x| x.0);
+        let ab01 = T3.avx._mm256_unpacklo_ps(a, b); // a0 b0 a1 b1
+        let ab23 = T3.avx._mm256_unpackhi_ps(a, b); // a2 b2 a3 b3
+        let ca = T3.avx._mm256_shuffle_ps::<0b10_10_00_00>(c, ab01); // c0 c0 a1 a1
+        let q0 = T3.avx._mm256_shuffle_ps::<0b10_00_01_00>(ab01, ca); // a0 b0 c0 a1
+        let bc = T3.avx._mm256_shuffle_ps::<0b01_01_11_11>(ab01, c); // b1 b1 c1 c1
+        let q1 = T3.avx._mm256_shuffle_ps::<0b01_00_10_00>(bc, ab23); // b1 c1 a2 b2
+        let ca3 = T3.avx._mm256_shuffle_ps::<0b10_10_10_10>(c, ab23); // c2 c2 a3 a3
+        let bc3 = T3.avx._mm256_shuffle_ps::<0b11_11_11_11>(ab23, c); // b3 b3 c3 c3
+        let q2 = T3.avx._mm256_shuffle_ps::<0b10_00_10_00>(ca3, bc3); // c2 a3 b3 c3
+        [
+            T3.avx._mm256_permute2f128_ps::<0x20>(q0, q1),
+            T3.avx._mm256_permute2f128_ps::<0x30>(q2, q0),
+            T3.avx._mm256_permute2f128_ps::<0x31>(q1, q2),
+        ]
+    }
     #[inline(always)]
     fn cmp<const P: i32>(self, o: F32x8) -> M8 {
         M8(T3.avx._mm256_cmp_ps::<P>(self.0, o.0))
@@ -552,59 +587,53 @@ impl Real for F32x8 {
     }
     #[inline(always)]
     fn load_rows(s: &[f32]) -> [F32x8; 3] {
-        // r0 = x0 y0 z0 x1 y1 z1 x2 y2, r1 = z2 x3 y3 z3 x4 y4 z4 x5, r2 = y5 z5 x6 y6 z6 x7 y7 z7:
-        // each component is three cross-lane permutes blended together.
-        let r = [F32x8::load(&s[..8]).0, F32x8::load(&s[8..16]).0, F32x8::load(&s[16..24]).0];
-        let part = |src: [[i32; 8]; 3]| {
-            let [a, b, c] = std::array::from_fn(|k| {
-                let [i0, i1, i2, i3, i4, i5, i6, i7] = src[k];
-                T3.avx2._mm256_permutevar8x32_ps(r[k], T3.avx._mm256_setr_epi32(i0, i1, i2, i3, i4, i5, i6, i7))
-            });
-            (a, b, c)
+        let s = &s[..24];
+        // Rows 0-3 go to the low halves and rows 4-7 to the high halves of m0 = x0 y0 z0 x1,
+        // m1 = y1 z1 x2 y2, m2 = z2 x3 y3 z3; five in-lane shuffles then split them. Cross-lane
+        // permutes took nine, on a single port of some CPUs.
+        let pair = |k: usize| {
+            // SAFETY: floats 4k..4k + 4 and 4k + 12..4k + 16 of the 24 (k <= 2).
+            let (lo, hi) =
+                unsafe { (SSE._mm_loadu_ps(s.as_ptr().add(4 * k)), SSE._mm_loadu_ps(s.as_ptr().add(4 * k + 12))) };
+            T3.avx._mm256_insertf128_ps::<1>(T3.avx._mm256_castps128_ps256(lo), hi)
         };
-        // x: r0 lanes 0 3 6, r1 lanes 1 4 7, r2 lanes 2 5.
-        let (a, b, c) = part([[0, 3, 6, 0, 0, 0, 0, 0], [0, 0, 0, 1, 4, 7, 0, 0], [0, 0, 0, 0, 0, 0, 2, 5]]);
-        let x = T3.avx._mm256_blend_ps::<0b1100_0000>(T3.avx._mm256_blend_ps::<0b0011_1000>(a, b), c);
-        // y: r0 lanes 1 4 7, r1 lanes 2 5, r2 lanes 0 3 6.
-        let (a, b, c) = part([[1, 4, 7, 0, 0, 0, 0, 0], [0, 0, 0, 2, 5, 0, 0, 0], [0, 0, 0, 0, 0, 0, 3, 6]]);
-        let y = T3.avx._mm256_blend_ps::<0b1110_0000>(T3.avx._mm256_blend_ps::<0b0001_1000>(a, b), c);
-        // z: r0 lanes 2 5, r1 lanes 0 3 6, r2 lanes 1 4 7.
-        let (a, b, c) = part([[2, 5, 0, 0, 0, 0, 0, 0], [0, 0, 0, 3, 6, 0, 0, 0], [0, 0, 0, 0, 0, 1, 4, 7]]);
-        let z = T3.avx._mm256_blend_ps::<0b1110_0000>(T3.avx._mm256_blend_ps::<0b0001_1100>(a, b), c);
-        [F32x8(x), F32x8(y), F32x8(z)]
+        let (m0, m1, m2) = (pair(0), pair(1), pair(2));
+        let xy = T3.avx._mm256_shuffle_ps::<0b10_01_11_10>(m1, m2); // x2 y2 x3 y3
+        let yz = T3.avx._mm256_shuffle_ps::<0b01_00_10_01>(m0, m1); // y0 z0 y1 z1
+        [
+            F32x8(T3.avx._mm256_shuffle_ps::<0b10_00_11_00>(m0, xy)),
+            F32x8(T3.avx._mm256_shuffle_ps::<0b11_01_10_00>(yz, xy)),
+            F32x8(T3.avx._mm256_shuffle_ps::<0b11_00_11_01>(yz, m2)),
+        ]
     }
     #[inline(always)]
     fn store_rows(v: [F32x8; 3], s: &mut [f32]) {
-        let perm = |k: usize, i: [i32; 8]| {
-            let [i0, i1, i2, i3, i4, i5, i6, i7] = i;
-            T3.avx2._mm256_permutevar8x32_ps(v[k].0, T3.avx._mm256_setr_epi32(i0, i1, i2, i3, i4, i5, i6, i7))
-        };
-        let blend = |a, b, c| {
-            // lanes 0 3 6 from a, 1 4 7 from b, 2 5 from c (the pattern of each output vector,
-            // rotated by the permutes' choice of which input goes where).
-            T3.avx._mm256_blend_ps::<0b0010_0100>(T3.avx._mm256_blend_ps::<0b1001_0010>(a, b), c)
-        };
-        // out0 = r0 g0 b0 r1 g1 b1 r2 g2
-        let o0 = blend(
-            perm(0, [0, 0, 0, 1, 0, 0, 2, 0]),
-            perm(1, [0, 0, 0, 0, 1, 0, 0, 2]),
-            perm(2, [0, 0, 0, 0, 0, 1, 0, 0]),
-        );
-        // out1 = b2 r3 g3 b3 r4 g4 b4 r5: lanes 0 3 6 blue 2 3 4, 1 4 7 red 3 4 5, 2 5 green 3 4.
-        let o1 = blend(
-            perm(2, [2, 0, 0, 3, 0, 0, 4, 0]),
-            perm(0, [0, 3, 0, 0, 4, 0, 0, 5]),
-            perm(1, [0, 0, 3, 0, 0, 4, 0, 0]),
-        );
-        // out2 = g5 b5 r6 g6 b6 r7 g7 b7: lanes 0 3 6 green 5 6 7, 1 4 7 blue 5 6 7, 2 5 red 6 7.
-        let o2 = blend(
-            perm(1, [5, 0, 0, 6, 0, 0, 7, 0]),
-            perm(2, [0, 5, 0, 0, 6, 0, 0, 7]),
-            perm(0, [0, 0, 6, 0, 0, 7, 0, 0]),
-        );
-        F32x8(o0).store(&mut s[..8]);
-        F32x8(o1).store(&mut s[8..16]);
-        F32x8(o2).store(&mut s[16..24]);
+        let s = &mut s[..24];
+        for (k, o) in F32x8::interleave(v).into_iter().enumerate() {
+            F32x8(o).store(&mut s[8 * k..8 * k + 8]);
+        }
+    }
+    #[inline(always)]
+    fn stream_rows(v: [F32x8; 3], s: &mut [f32]) {
+        let s = &mut s[..24];
+        let p = s.as_mut_ptr();
+        let o = F32x8::interleave(v);
+        if (p as usize) % 32 == 0 {
+            for (k, o) in o.into_iter().enumerate() {
+                // SAFETY: 8 writable floats at a 32-byte aligned address.
+                unsafe { T3.avx._mm256_stream_ps(p.add(8 * k), o) };
+            }
+        } else if (p as usize) % 16 == 0 {
+            for (k, o) in o.into_iter().enumerate() {
+                // SAFETY: 2 x 4 writable floats at 16-byte aligned addresses.
+                unsafe {
+                    SSE._mm_stream_ps(p.add(8 * k), T3.avx._mm256_castps256_ps128(o));
+                    SSE._mm_stream_ps(p.add(8 * k + 4), T3.avx._mm256_extractf128_ps::<1>(o));
+                }
+            }
+        } else {
+            F32x8::store_rows(v, s)
+        }
     }
     #[inline(always)]
     fn mul_add(self, a: F32x8, b: F32x8) -> F32x8 {
@@ -743,6 +772,23 @@ vector_mask!(
 );
 
 impl F32x4 {
+    /// Three values as rows: r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3 (the shuffles of
+    /// `F32x8::interleave` on one 4-row block).
+    #[inline(always)]
+    fn interleave(v: [F32x4; 3]) -> [__m128; 3] {
+        let [a, b, c] = v.map(|x| x.0);
+        let ab01 = SSE._mm_unpacklo_ps(a, b);
+        let ab23 = SSE._mm_unpackhi_ps(a, b);
+        let ca = SSE._mm_shuffle_ps::<0b10_10_00_00>(c, ab01);
+        let bc = SSE._mm_shuffle_ps::<0b01_01_11_11>(ab01, c);
+        let ca3 = SSE._mm_shuffle_ps::<0b10_10_10_10>(c, ab23);
+        let bc3 = SSE._mm_shuffle_ps::<0b11_11_11_11>(ab23, c);
+        [
+            SSE._mm_shuffle_ps::<0b10_00_01_00>(ab01, ca),
+            SSE._mm_shuffle_ps::<0b01_00_10_00>(bc, ab23),
+            SSE._mm_shuffle_ps::<0b10_00_10_00>(ca3, bc3),
+        ]
+    }
     #[inline(always)]
     fn bits(self) -> __m128i {
         SSE2._mm_castps_si128(self.0)
@@ -802,6 +848,40 @@ impl Real for F32x4 {
         let s = &mut s[..4];
         // SAFETY: 4 writable floats.
         unsafe { SSE._mm_storeu_ps(s.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn load_rows(s: &[f32]) -> [F32x4; 3] {
+        let s = &s[..12];
+        // m0 = x0 y0 z0 x1, m1 = y1 z1 x2 y2, m2 = z2 x3 y3 z3, split by five shuffles (the
+        // AVX2 level's, on one 4-row block).
+        // SAFETY: 12 readable floats.
+        let [m0, m1, m2] = std::array::from_fn(|k| unsafe { SSE._mm_loadu_ps(s.as_ptr().add(4 * k)) });
+        let xy = SSE._mm_shuffle_ps::<0b10_01_11_10>(m1, m2); // x2 y2 x3 y3
+        let yz = SSE._mm_shuffle_ps::<0b01_00_10_01>(m0, m1); // y0 z0 y1 z1
+        [
+            F32x4(SSE._mm_shuffle_ps::<0b10_00_11_00>(m0, xy)),
+            F32x4(SSE._mm_shuffle_ps::<0b11_01_10_00>(yz, xy)),
+            F32x4(SSE._mm_shuffle_ps::<0b11_00_11_01>(yz, m2)),
+        ]
+    }
+    #[inline(always)]
+    fn store_rows(v: [F32x4; 3], s: &mut [f32]) {
+        let s = &mut s[..12];
+        for (k, o) in F32x4::interleave(v).into_iter().enumerate() {
+            F32x4(o).store(&mut s[4 * k..4 * k + 4]);
+        }
+    }
+    #[inline(always)]
+    fn stream_rows(v: [F32x4; 3], s: &mut [f32]) {
+        let s = &mut s[..12];
+        let p = s.as_mut_ptr();
+        if (p as usize) % 16 != 0 {
+            return F32x4::store_rows(v, s);
+        }
+        for (k, o) in F32x4::interleave(v).into_iter().enumerate() {
+            // SAFETY: 4 writable floats at a 16-byte aligned address.
+            unsafe { SSE._mm_stream_ps(p.add(4 * k), o) };
+        }
     }
     #[inline(always)]
     fn mul_add(self, a: F32x4, b: F32x4) -> F32x4 {
