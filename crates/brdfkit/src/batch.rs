@@ -59,6 +59,11 @@ pub fn f_rows_at(bsdf: &Bsdf, level: Level, wo: &[f32], wi: &[f32], mode: Transp
     f_rows_with(bsdf, level, wo, wi, mode, RowsOut { rows: out, stream: false })
 }
 
+/// The size of a result (in bytes) from which its rows are best written with
+/// `f_rows_streamed_at`: a few times the last-level cache of a desktop or laptop CPU, so that
+/// the result would not stay in the cache anyway.
+pub const STREAM_MIN_BYTES: usize = 64 << 20;
+
 /// `f_rows_at` writing `out` with non-temporal stores where it can (an x86-64 CPU, rows that
 /// start 16-byte aligned): for results far larger than the cache and not read again at once,
 /// such as a new array of millions of rows, the stores then skip reading each line into the

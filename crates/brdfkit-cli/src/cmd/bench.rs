@@ -4,7 +4,9 @@
 use crate::common;
 use anyhow::Result;
 use brdfkit::TransportMode;
-use brdfkit::batch::{SampleOut, f_rows_at, f_rows_streamed_at, pdf_batch, pdf_rows_at, sample_batch};
+use brdfkit::batch::{
+    STREAM_MIN_BYTES, SampleOut, f_rows_at, f_rows_streamed_at, pdf_batch, pdf_rows_at, sample_batch,
+};
 use brdfkit::lanes::Level;
 use brdfkit::sampling::{Sampler, sample_uniform_hemisphere};
 use rayon::prelude::*;
@@ -120,14 +122,7 @@ pub fn run(a: Args) -> Result<()> {
             }
         });
     };
-    note(&a, n);
-    pass(&mut outs); // warm-up
-    let mut rates = Vec::with_capacity(a.reps);
-    for _ in 0..a.reps {
-        let t = Instant::now();
-        pass(&mut outs);
-        rates.push(n as f64 / t.elapsed().as_secs_f64());
-    }
+    let rates = timed(&a, || pass(&mut outs));
     report(&a, &bsdf, n, rates, &outs.iter().map(|v| &v[..]).collect::<Vec<_>>())
 }
 
@@ -155,9 +150,9 @@ fn run_rows(a: &Args, bsdf: &brdfkit::Bsdf, dirs: Vec<Vec<f32>>) -> Result<()> {
     let per = if a.op == "f" { 3 } else { 1 };
     let (mut out, at) = aligned(per * n);
     let level = Level::active();
-    // Results of 64 MiB or more are written with non-temporal stores, the choice the Python
-    // module's eval makes.
-    let rows_at = if 4 * per * n >= 64 << 20 { f_rows_streamed_at } else { f_rows_at };
+    // Large results are written with non-temporal stores, the choice the Python module's eval
+    // makes.
+    let rows_at = if 4 * per * n >= STREAM_MIN_BYTES { f_rows_streamed_at } else { f_rows_at };
     let pass = |out: &mut [f32]| {
         out.par_chunks_mut(per * CHUNK).enumerate().for_each(|(c, o)| {
             let (lo, m) = (c * CHUNK, o.len() / per);
@@ -171,21 +166,16 @@ fn run_rows(a: &Args, bsdf: &brdfkit::Bsdf, dirs: Vec<Vec<f32>>) -> Result<()> {
         });
     };
     let out = &mut out[at..at + per * n];
-    note(a, n);
-    pass(out); // warm-up
-    let mut rates = Vec::with_capacity(a.reps);
-    for _ in 0..a.reps {
-        let t = Instant::now();
-        pass(out);
-        rates.push(n as f64 / t.elapsed().as_secs_f64());
-    }
+    let rates = timed(a, || pass(out));
     report(a, bsdf, n, rates, &[out])
 }
 
-fn note(a: &Args, n: usize) {
+/// One untimed pass, then the rates (pairs a second) of `a.reps` timed ones.
+fn timed(a: &Args, mut pass: impl FnMut()) -> Vec<f64> {
     if !a.quiet {
         eprintln!(
-            "note: {n} pairs, {} timed repetitions after a warm-up, {} at {} on {} threads, {} layout",
+            "note: {} pairs, {} timed repetitions after a warm-up, {} at {} on {} threads, {} layout",
+            a.n,
             a.reps,
             a.op,
             Level::active(),
@@ -193,6 +183,14 @@ fn note(a: &Args, n: usize) {
             a.layout
         );
     }
+    pass(); // warm-up
+    (0..a.reps)
+        .map(|_| {
+            let t = Instant::now();
+            pass();
+            a.n as f64 / t.elapsed().as_secs_f64()
+        })
+        .collect()
 }
 
 /// Print the median and best rates and the checksum of the results.

@@ -5,7 +5,7 @@
 //! path.
 
 use super::arrays::{Src, direction_problem};
-use brdfkit::batch::{f_batch, f_rows_at, f_rows_streamed_at, pdf_batch, pdf_rows_at};
+use brdfkit::batch::{STREAM_MIN_BYTES, f_batch, f_rows_at, f_rows_streamed_at, pdf_batch, pdf_rows_at};
 use brdfkit::lanes::Level;
 use brdfkit::{Bsdf, TransportMode, Vec2, Vec3};
 use rayon::prelude::*;
@@ -16,10 +16,6 @@ pub const CHUNK: usize = 4096;
 /// Pairs a task of contiguous rows works on, which the batch path reads in place (no buffers):
 /// as many as `brdfkit bench` hands a task, so that the tasks' overhead is as small.
 const ROWS_CHUNK: usize = 16 * CHUNK;
-
-/// Results of at least this many bytes are written with non-temporal stores (a few times the
-/// last-level cache of a desktop or laptop CPU).
-const STREAM_BYTES: usize = 64 << 20;
 
 /// A unit f32 direction from three numbers, or None when they are not finite or all zero.
 /// Directions already unit to within 8 ulp are taken as they are (no square root).
@@ -154,14 +150,46 @@ fn split<const K: usize>(buf: &mut [f32], m: usize) -> [&mut [f32]; K] {
     })
 }
 
+/// Run the pairs of `out` (`per` numbers a pair) in tasks on all cores. With contiguous rows,
+/// `rows(lo, o)` evaluates the task of pairs `lo..` in place, in tasks of `ROWS_CHUNK`; a task
+/// it refuses (a zero or non-finite row, or one whose square overflows f32) falls back, in
+/// blocks of `CHUNK`, to `gathered(buf, lo, o)`, the checked gather into the buffers `buf`
+/// (allocated once a thread, and only where a block needs them), which normalises large rows
+/// in f64 and finds the bad ones. Other inputs take `gathered` alone. False at a bad direction.
+fn in_tasks(
+    out: &mut [f32],
+    per: usize,
+    rows: Option<impl Fn(usize, &mut [f32]) -> bool + Sync>,
+    gathered: impl Fn(&mut Vec<f32>, usize, &mut [f32]) -> Option<()> + Sync,
+) -> bool {
+    let Some(rows) = rows else {
+        let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| gathered(buf, c * CHUNK, o);
+        return out.par_chunks_mut(per * CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some();
+    };
+    // In place, the loads overlap the arithmetic (a gather into buffers first would not).
+    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
+        let lo = c * ROWS_CHUNK;
+        if rows(lo, o) {
+            return Some(());
+        }
+        o.chunks_mut(per * CHUNK).enumerate().try_for_each(|(k, o)| gathered(buf, lo + k * CHUNK, o))
+    };
+    out.par_chunks_mut(per * ROWS_CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
+}
+
 /// f for the pairs of `out` (3 numbers a pair) through the float32 batch path; false when a
 /// direction is not finite or zero.
 pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f32]) -> bool {
     let level = Level::active();
     // A result much larger than the cache is written past it (non-temporal stores): it would
     // not stay there anyway, and the stores then do not read each line first.
-    let rows_at = if 4 * out.len() >= STREAM_BYTES { f_rows_streamed_at } else { f_rows_at };
-    // Pairs `lo..` of the chunk `o` through the gather into buffers.
+    let rows_at = if 4 * out.len() >= STREAM_MIN_BYTES { f_rows_streamed_at } else { f_rows_at };
+    let rows = rows_of(wo, wi).map(|(a, b)| {
+        move |lo: usize, o: &mut [f32]| {
+            let m = o.len() / 3;
+            rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o)
+        }
+    });
     let gathered = |buf: &mut Vec<f32>, lo: usize, o: &mut [f32]| {
         let m = o.len() / 3;
         buf.resize(9 * CHUNK, 0.0);
@@ -174,30 +202,18 @@ pub fn eval32(bsdf: &Bsdf, wo: &Src, wi: &Src, mode: TransportMode, out: &mut [f
         scatter_rows(o, r, g, b);
         Some(())
     };
-    // The gather's buffers are allocated once a thread (`try_for_each_init`), and only where a
-    // chunk needs them.
-    if let Some((a, b)) = rows_of(wo, wi) {
-        // Contiguous rows: the batch path reads and writes them in place, so that the loads
-        // overlap the arithmetic (a gather into buffers first would not). A chunk it refuses
-        // (a zero or non-finite row, or one whose square overflows f32) takes the checked
-        // gather, which normalises large rows in f64 and finds the bad ones.
-        let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
-            let lo = c * ROWS_CHUNK;
-            let m = o.len() / 3;
-            if rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], mode, o) {
-                return Some(());
-            }
-            o.chunks_mut(3 * CHUNK).enumerate().try_for_each(|(k, o)| gathered(buf, lo + k * CHUNK, o))
-        };
-        return out.par_chunks_mut(3 * ROWS_CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some();
-    }
-    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| gathered(buf, c * CHUNK, o);
-    out.par_chunks_mut(3 * CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
+    in_tasks(out, 3, rows, gathered)
 }
 
 /// The pdf for the pairs of `out` through the float32 batch path, as `eval32`.
 pub fn pdf32(bsdf: &Bsdf, wo: &Src, wi: &Src, out: &mut [f32]) -> bool {
     let level = Level::active();
+    let rows = rows_of(wo, wi).map(|(a, b)| {
+        move |lo: usize, o: &mut [f32]| {
+            let m = o.len();
+            pdf_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], o)
+        }
+    });
     let gathered = |buf: &mut Vec<f32>, lo: usize, o: &mut [f32]| {
         let m = o.len();
         buf.resize(6 * CHUNK, 0.0);
@@ -209,18 +225,7 @@ pub fn pdf32(bsdf: &Bsdf, wo: &Src, wi: &Src, out: &mut [f32]) -> bool {
         pdf_batch(bsdf, [&*ox, &*oy, &*oz], [&*ix, &*iy, &*iz], o);
         Some(())
     };
-    if let Some((a, b)) = rows_of(wo, wi) {
-        let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| {
-            let (lo, m) = (c * ROWS_CHUNK, o.len());
-            if pdf_rows_at(bsdf, level, &a[3 * lo..3 * (lo + m)], &b[3 * lo..3 * (lo + m)], o) {
-                return Some(());
-            }
-            o.chunks_mut(CHUNK).enumerate().try_for_each(|(k, o)| gathered(buf, lo + k * CHUNK, o))
-        };
-        return out.par_chunks_mut(ROWS_CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some();
-    }
-    let each = |buf: &mut Vec<f32>, (c, o): (usize, &mut [f32])| gathered(buf, c * CHUNK, o);
-    out.par_chunks_mut(CHUNK).enumerate().try_for_each_init(Vec::new, each).is_some()
+    in_tasks(out, 1, rows, gathered)
 }
 
 /// Both inputs as contiguous float32 rows, when they are (no broadcast, no strides).

@@ -589,8 +589,8 @@ impl Real for F32x8 {
     fn load_rows(s: &[f32]) -> [F32x8; 3] {
         let s = &s[..24];
         // Rows 0-3 go to the low halves and rows 4-7 to the high halves of m0 = x0 y0 z0 x1,
-        // m1 = y1 z1 x2 y2, m2 = z2 x3 y3 z3; five in-lane shuffles then split them. Cross-lane
-        // permutes took nine, on a single port of some CPUs.
+        // m1 = y1 z1 x2 y2, m2 = z2 x3 y3 z3; five in-lane shuffles then split them (cross-lane
+        // permutes took nine, and six blends).
         let pair = |k: usize| {
             // SAFETY: floats 4k..4k + 4 and 4k + 12..4k + 16 of the 24 (k <= 2).
             let (lo, hi) =
