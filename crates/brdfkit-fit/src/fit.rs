@@ -20,8 +20,9 @@
 use crate::FitError;
 use crate::data::{Data, SampleSet, Skipped};
 use crate::eval::Evaluator;
+use crate::exact::DualNumbers;
 use crate::metric::Metric;
-use crate::solve::{self, CentralDifferences, JacobianMethod, Mode, Problem, Solution};
+use crate::solve::{self, JacobianMethod, Mode, Problem, Solution};
 use crate::template::Template;
 use brdfkit::material::MaterialDesc;
 use brdfkit::validation::{self, CheckOptions, Status};
@@ -233,18 +234,26 @@ pub const ENERGY_CHECK_FROM: f64 = 0.9;
 /// Albedo accepted after the penalised minimisation, above the penalty's limit.
 const ENERGY_SLACK: f64 = 0.005;
 
-/// One minimisation with the energy constraint enforced; None if it cannot be met.
+/// One minimisation with the energy constraint enforced; None if it cannot be met. With
+/// `penalised` the penalty is on from `x0`, without a first unconstrained minimisation. The flag
+/// says whether the penalty was needed.
 fn minimise_feasible(
     p: &Problem,
     method: &dyn JacobianMethod,
     x0: &[f64],
     patience: usize,
     evaluations: &std::sync::atomic::AtomicUsize,
-) -> Result<Option<Solution>, FitError> {
+    penalised: bool,
+) -> Result<(Option<Solution>, bool), FitError> {
     let accept = p.energy_limit + ENERGY_SLACK;
-    let sol = solve::minimise(p, method, x0, patience)?;
-    if max_albedo(p, &sol.x)? <= accept {
-        return Ok(Some(sol));
+    let sol = if penalised {
+        let r = p.residuals(x0)?;
+        Solution { cost: r.iter().map(|v| v * v).sum::<f64>().sqrt(), x: x0.to_vec() }
+    } else {
+        solve::minimise(p, method, x0, patience)?
+    };
+    if !penalised && max_albedo(p, &sol.x)? <= accept {
+        return Ok((Some(sol), false));
     }
     // A 1% excess costs what a model that is zero everywhere does (the scale of the data in the
     // metric), then ten, a hundred and a thousand times that.
@@ -257,13 +266,16 @@ fn minimise_feasible(
         let s = solve::minimise(&q, method, &x, patience)?;
         evaluations.fetch_add(q.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
         x = s.x;
+        if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
+            eprintln!("penalty {mu:e}: cost {} max albedo {}", s.cost, max_albedo(p, &x)?);
+        }
         if max_albedo(p, &x)? <= accept {
             let r = p.residuals(&x)?;
-            return Ok(Some(Solution { cost: r.iter().map(|v| v * v).sum::<f64>().sqrt(), x }));
+            return Ok((Some(Solution { cost: r.iter().map(|v| v * v).sum::<f64>().sqrt(), x }), true));
         }
         mu *= 10.0;
     }
-    Ok(None)
+    Ok((None, true))
 }
 
 struct Solved {
@@ -283,7 +295,7 @@ fn solve_mode(
     energy_limit: f64,
     evaluations: &std::sync::atomic::AtomicUsize,
 ) -> Result<Solved, FitError> {
-    let method = CentralDifferences::default();
+    let method = DualNumbers;
     let pa = Problem::new(template, coarse, opts.metric, mode);
     let to_problem = |x: Vec<f64>| -> Vec<f64> {
         match mode {
@@ -318,32 +330,48 @@ fn solve_mode(
             found.iter().map(|f| f.0.cost).collect::<Vec<_>>()
         );
     }
-    // Refine the best `refine` coarse minima, the next ones if none of them can be made to
-    // conserve energy.
+    // Refine the best `refine` coarse minima. Where the best refinement had to be made to
+    // conserve energy, the next ones too, while it is worse than their coarse cost (their
+    // energy may cost them less).
     let mut pb = Problem::new(template, fine, opts.metric, mode);
     pb.energy_limit = energy_limit;
-    let mut best: Option<(Solution, usize)> = None;
+    let mut best: Option<(Solution, usize, bool)> = None;
     for batch in found.chunks(opts.refine.max(1)) {
-        let runs: Vec<Result<Option<(Solution, usize)>, FitError>> = batch
+        if best.as_ref().is_some_and(|b| !b.2 || b.0.cost <= batch[0].0.cost) {
+            break;
+        }
+        let runs: Vec<Result<Option<(Solution, usize, bool)>, FitError>> = batch
             .par_iter()
-            .map(|(s, i)| Ok(minimise_feasible(&pb, &method, &s.x, opts.fine_patience, evaluations)?.map(|f| (f, *i))))
+            .map(|(s, i)| {
+                // A minimum that does not conserve energy may sit in an unphysical basin that the
+                // penalty climbs out of badly: its start is minimised again with the penalty on
+                // from the beginning, and the better of the two kept.
+                let (f, penalised) = minimise_feasible(&pb, &method, &s.x, opts.fine_patience, evaluations, false)?;
+                let f = if penalised {
+                    let (g, _) = minimise_feasible(&pb, &method, &x0s[*i], opts.fine_patience, evaluations, true)?;
+                    match (f, g) {
+                        (Some(f), Some(g)) => Some(if g.cost < f.cost { g } else { f }),
+                        (f, g) => f.or(g),
+                    }
+                } else {
+                    f
+                };
+                Ok(f.map(|f| (f, *i, penalised)))
+            })
             .collect();
         for r in runs {
-            if let Some((s, i)) = r?
+            if let Some((s, i, penalised)) = r?
                 && best.as_ref().is_none_or(|b| s.cost < b.0.cost)
             {
-                best = Some((s, i));
+                best = Some((s, i, penalised));
             }
-        }
-        if best.is_some() {
-            break;
         }
     }
     evaluations.fetch_add(pb.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
     if std::env::var_os("BRDFKIT_FIT_DEBUG").is_some() {
         eprintln!("fine: {} evals, cost {:?}", pb.evaluations.load(Ordering::Relaxed), best.as_ref().map(|b| b.0.cost));
     }
-    let Some((s, i)) = best else {
+    let Some((s, i, _)) = best else {
         return Err(FitError::new(
             "no start led to a material that conserves energy (albedo <= 1): narrow the template's bounds",
         ));
@@ -473,7 +501,7 @@ pub fn fit(data: &Data, template: &Template, opts: &FitOptions) -> Result<FitRes
         starts: starts.len(),
         params,
         max_albedo,
-        derivatives: CentralDifferences::default().name(),
+        derivatives: DualNumbers.name(),
     })
 }
 

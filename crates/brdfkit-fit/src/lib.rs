@@ -9,6 +9,7 @@
 //! - [`metric`]: the error metrics (`ngan`, `log`, `relative`, `cube-root`).
 //! - [`eval`]: evaluation of a material over the samples through `Bsdf::f_batch`.
 //! - [`solve`]: one bounded least-squares problem, Levenberg-Marquardt, the Jacobian.
+//! - [`exact`]: the exact Jacobian, by dual numbers through the models.
 //! - [`fit`]: multi-start fitting, channels, the energy constraint, the result.
 //! - [`rank`]: every built-in template on one data set or a folder, as a table.
 //! - [`report`]: the report picture.
@@ -18,6 +19,7 @@
 
 pub mod data;
 pub mod eval;
+pub mod exact;
 pub mod export;
 pub mod fields;
 pub mod fit;

@@ -15,6 +15,8 @@
 //! - `cube-root` (Forés, Ferwerda and Gu 2012, "Toward a perceptually based metric for BRDF
 //!   modeling"): r = cbrt(d c) - cbrt(f c).
 
+use brdfkit::lanes::Dual;
+
 /// An error metric.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Metric {
@@ -58,6 +60,21 @@ impl Metric {
             Metric::Relative => (f - d) / (d + RELATIVE_DELTA),
             Metric::CubeRoot => (d * c).cbrt() - (f * c).cbrt(),
         }
+    }
+
+    /// `residual` of a model value with derivatives: the same value, and the derivatives of f
+    /// times dr/df (analytic; for `cube-root`, whose dr/df is infinite at f = 0, taken at
+    /// f c = 1e-9 or more).
+    #[inline]
+    pub fn residual_dual(self, f: Dual, d: f64, c: f64) -> Dual {
+        let v = self.residual(f.v, d, c);
+        let k = match self {
+            Metric::Ngan => -c,
+            Metric::Log => -c / (1.0 + f.v * c),
+            Metric::Relative => 1.0 / (d + RELATIVE_DELTA),
+            Metric::CubeRoot => -c / (3.0 * (f.v * c).max(1e-9).cbrt().powi(2)),
+        };
+        Dual { v, d: f.d.map(|x| x * k) }
     }
 }
 

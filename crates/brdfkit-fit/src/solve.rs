@@ -11,19 +11,19 @@
 //! energy penalty rows when it is on: mu max(0, rho(wo_j) - limit) for each direction of
 //! [`ENERGY_THETA_O`] and channel, rho the albedo of the material (see [`albedo`]).
 //!
-//! Derivatives come from one function, [`JacobianMethod::jacobian`]. The method used today is
-//! [`CentralDifferences`]: central differences in u, with the parameters whose residual rows do
-//! not overlap (the three channels of a colour) perturbed together, so that a Jacobian costs two
-//! evaluations per field rather than per parameter. When the core's models become generic over
-//! their number type, a dual-number implementation of that trait gives exact derivatives
-//! through the same models and replaces it here.
+//! Derivatives come from one function, [`JacobianMethod::jacobian`]. The fit uses
+//! [`crate::exact::DualNumbers`]: exact derivatives by dual numbers through the models' own
+//! code. [`CentralDifferences`] (central differences in u, the parameters whose residual rows do
+//! not overlap perturbed together) remains as the independent check of it.
 
 use crate::FitError;
 use crate::data::SampleSet;
 use crate::eval::Evaluator;
 use crate::metric::Metric;
 use crate::template::Template;
-use brdfkit::{TransportMode, Vec2, Vec3};
+use brdfkit::bxdf::Model;
+use brdfkit::lanes::{Scalar, V3};
+use brdfkit::{Bxdf, Rgb, TransportMode, Vec2, Vec3};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use rayon::prelude::*;
@@ -127,7 +127,12 @@ impl<'a> Problem<'a> {
         self.bounds.len()
     }
 
-    fn channels(&self) -> &'static [usize] {
+    /// The (path, channel) of each parameter, as `brdfkit::catalog::Seeds` names them.
+    pub fn variables(&self) -> Vec<(String, Option<usize>)> {
+        crate::exact::variables(self)
+    }
+
+    pub(crate) fn channels(&self) -> &'static [usize] {
         match self.mode {
             Mode::Joint => &[0, 1, 2],
             Mode::Channel(0) => &[0],
@@ -258,25 +263,34 @@ fn albedo_samples() -> &'static [(f64, Vec2)] {
 /// material by its own importance sampling with [`ALBEDO_SAMPLES`] fixed stratified samples, so
 /// that the estimate is a smooth function of the parameters.
 pub fn albedo(ev: &Evaluator) -> Vec<[f64; 3]> {
+    let parts: Vec<(Rgb, &Bxdf)> =
+        ev.parts().iter().map(|(w, b)| (Rgb(w.map(f64::from)), &b.components()[0].bxdf)).collect();
+    albedo_of(&parts)
+}
+
+/// [`albedo`] of weighted BxDFs of parameters `P` (dual numbers for its derivatives).
+pub fn albedo_of<P: Scalar>(parts: &[(Rgb<P>, &Bxdf<P>)]) -> Vec<[P; 3]> {
     let samples = albedo_samples();
     energy_directions()
         .par_iter()
         .map(|&wo| {
-            let mut rho = [0.0; 3];
-            for (w, bsdf) in ev.parts() {
-                let mut sum = [0.0; 3];
+            let wo = V3::new(P::c(wo.x), P::c(wo.y), P::c(wo.z));
+            let mut rho = [P::zero(); 3];
+            for (w, bxdf) in parts {
+                let mut sum = [P::zero(); 3];
                 for &(uc, u) in samples {
-                    if let Some(s) = bsdf.sample_f(wo, uc, u, TransportMode::Importance) {
+                    let s = bxdf.sample::<P>(wo, P::c(uc), [P::c(u.x), P::c(u.y)], TransportMode::Importance);
+                    if s.valid {
                         let wt = s.weight();
-                        if wt.is_finite() {
+                        if wt.0.iter().all(|c| c.value().is_finite()) {
                             for c in 0..3 {
-                                sum[c] += wt[c];
+                                sum[c] += wt.0[c];
                             }
                         }
                     }
                 }
                 for c in 0..3 {
-                    rho[c] += w[c] as f64 * sum[c] / samples.len() as f64;
+                    rho[c] += w[c] * sum[c] / P::c(samples.len() as f64);
                 }
             }
             rho
@@ -338,6 +352,10 @@ struct Lm<'p, 'a> {
     method: &'p dyn JacobianMethod,
     u: DVector<f64>,
     failed: &'p std::sync::Mutex<Option<FitError>>,
+    /// The lowest residual norm evaluated and where: what the minimisation returns, whatever
+    /// point the solver stops at (a residual with kinks and Monte Carlo steps, the energy
+    /// penalty's, can end it on a rejected trial).
+    best: &'p std::sync::Mutex<(f64, Option<DVector<f64>>)>,
 }
 
 impl Lm<'_, '_> {
@@ -360,7 +378,14 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Lm<'_, '_> {
     }
     fn residuals(&self) -> Option<DVector<f64>> {
         match self.problem.residuals(&self.problem.x_of(self.u.as_slice())) {
-            Ok(r) => Some(DVector::from_vec(r)),
+            Ok(r) => {
+                let cost = r.iter().map(|v| v * v).sum::<f64>();
+                let mut b = self.best.lock().unwrap_or_else(|p| p.into_inner());
+                if cost < b.0 {
+                    *b = (cost, Some(self.u.clone()));
+                }
+                Some(DVector::from_vec(r))
+            }
             Err(e) => {
                 self.fail(e);
                 None
@@ -391,7 +416,8 @@ pub struct Solution {
 /// Minimise from `x0` with at most `patience` (n + 1) residual evaluations.
 pub fn minimise(p: &Problem, method: &dyn JacobianMethod, x0: &[f64], patience: usize) -> Result<Solution, FitError> {
     let failed = std::sync::Mutex::new(None);
-    let lm = Lm { problem: p, method, u: DVector::from_vec(p.u_of(x0)), failed: &failed };
+    let best = std::sync::Mutex::new((f64::INFINITY, None));
+    let lm = Lm { problem: p, method, u: DVector::from_vec(p.u_of(x0)), failed: &failed, best: &best };
     let solver =
         LevenbergMarquardt::new().with_patience(patience.max(1)).with_ftol(1e-7).with_xtol(1e-7).with_gtol(1e-7);
     let (lm, _report) = solver.minimize(lm);
@@ -401,8 +427,12 @@ pub fn minimise(p: &Problem, method: &dyn JacobianMethod, x0: &[f64], patience: 
     }
     let x = p.x_of(u.as_slice());
     let r = p.residuals(&x)?;
-    let cost = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-    Ok(Solution { x, cost })
+    let cost = r.iter().map(|v| v * v).sum::<f64>();
+    let best = best.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    match best {
+        (c, Some(u)) if c < cost => Ok(Solution { x: p.x_of(u.as_slice()), cost: c.sqrt() }),
+        _ => Ok(Solution { x, cost: cost.sqrt() }),
+    }
 }
 
 #[cfg(test)]

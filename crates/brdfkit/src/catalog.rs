@@ -3,6 +3,7 @@
 //! model (used by the README and checked by the tests), and the built-in gallery that
 //! `brdfkit check` runs on by default and that every command accepts by name.
 
+use crate::lanes::Scalar;
 use crate::material::{Color, DescError, err};
 use crate::spectrum::Rgb;
 use std::path::Path;
@@ -159,11 +160,50 @@ fn fmt_bound(v: f64) -> String {
 /// A model's description type: its catalogue entry and how it builds the model, validating
 /// every field.
 pub trait Description {
-    type Model;
+    /// The model, of parameters `P` (models without parameters to differentiate ignore it).
+    type Model<P: Scalar>;
     const INFO: ModelInfo;
     /// The model, or the error of the first invalid field (named by its path under `path`).
-    /// Relative file paths are resolved against `base`.
-    fn build(&self, path: &str, base: Option<&Path>) -> Result<Self::Model, DescError>;
+    /// Relative file paths are resolved against `base`. The fields that `seeds` names become
+    /// independent variables of `P` (dual numbers; `f64` ignores them).
+    fn build<P: Scalar>(&self, path: &str, base: Option<&Path>, seeds: &Seeds) -> Result<Self::Model<P>, DescError>;
+}
+
+/// The fields of a description that are independent variables of a derivative: each named by
+/// its path (as messages spell it, `components[1].bsdf.distribution.alpha`) and, for a colour,
+/// its channel, with the dual-number slot it takes. A field named without a channel seeds all
+/// three channels of a colour alike (a grey colour). The fitter's Jacobian comes from building
+/// a description with its fitted fields seeded and evaluating it over [`crate::lanes::Dual`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Seeds {
+    slots: Vec<(String, Option<usize>, usize)>,
+}
+
+impl Seeds {
+    /// No field seeded: every parameter a constant.
+    pub const NONE: Seeds = Seeds { slots: Vec::new() };
+
+    /// Seed `path` (channel `channel` of a colour, or the whole field) in `slot`.
+    pub fn seed(&mut self, path: impl Into<String>, channel: Option<usize>, slot: usize) {
+        self.slots.push((path.into(), channel, slot));
+    }
+
+    fn slot(&self, path: &str, channel: Option<usize>) -> Option<usize> {
+        self.slots.iter().find(|(p, c, _)| p == path && (*c == channel || c.is_none())).map(|s| s.2)
+    }
+
+    /// The number field at `path`, of value `v`.
+    pub fn num<P: Scalar>(&self, path: &str, v: f64) -> P {
+        if self.slots.is_empty() { P::c(v) } else { P::seeded(v, self.slot(path, None)) }
+    }
+
+    /// The colour field at `path`, of value `c`.
+    pub fn color<P: Scalar>(&self, path: &str, c: Rgb) -> Rgb<P> {
+        if self.slots.is_empty() {
+            return Rgb(c.0.map(P::c));
+        }
+        Rgb([0, 1, 2].map(|i| P::seeded(c[i], self.slot(path, Some(i)))))
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

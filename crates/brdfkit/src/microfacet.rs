@@ -9,29 +9,30 @@
 //! distribution of normals visible from wo (Heitz & d'Eon 2014; Heitz 2018), so the sampled
 //! density is D_wo(wh) = G1(wo) max(0, wo.wh) D(wh) / cos(theta_o).
 
-use crate::catalog::{Kind, Param, alpha, exponent};
+use crate::catalog::{Kind, Param, Seeds, alpha, exponent};
 use crate::geometry::{Vec2, Vec3};
-use crate::lanes::{Mask, Real, V3};
+use crate::lanes::{Mask, Real, Scalar, V3};
 use crate::material::{DescError, err, join, tagged_enum_deserialize};
 use crate::math::{INV_2PI, PI};
 use serde::{Deserialize, Serialize};
 
 /// A microfacet normal distribution in the local frame (z = normal, x = tangent).
+/// Its parameters are `P` (`f64`, or dual numbers for derivatives with respect to them).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum MicrofacetDistribution {
+pub enum MicrofacetDistribution<P = f64> {
     /// Blinn 1977: D = (e + 2)/(2 pi) cos^e(theta_h).
-    Blinn { exponent: f64 },
+    Blinn { exponent: P },
     /// Ashikhmin & Shirley 2000: D = sqrt((ex + 2)(ey + 2))/(2 pi) cos(theta_h)^(ex cos^2 phi_h + ey sin^2 phi_h).
-    AshikhminShirley { exponent_x: f64, exponent_y: f64 },
+    AshikhminShirley { exponent_x: P, exponent_y: P },
     /// Beckmann 1963: D = exp(-tan^2 theta_h (cos^2 phi/ax^2 + sin^2 phi/ay^2)) / (pi ax ay cos^4 theta_h).
-    Beckmann { alpha_x: f64, alpha_y: f64 },
+    Beckmann { alpha_x: P, alpha_y: P },
     /// Trowbridge-Reitz 1975 / GGX (Walter et al. 2007): D = 1 / (pi ax ay (x^2/ax^2 + y^2/ay^2 + z^2)^2).
-    Ggx { alpha_x: f64, alpha_y: f64 },
+    Ggx { alpha_x: P, alpha_y: P },
 }
 
 use MicrofacetDistribution::*;
 
-impl MicrofacetDistribution {
+impl<P: Scalar> MicrofacetDistribution<P> {
     /// Whether the distribution has an exact Smith masking function (Beckmann and GGX).
     pub fn has_smith(&self) -> bool {
         matches!(self, Beckmann { .. } | Ggx { .. })
@@ -44,23 +45,26 @@ impl MicrofacetDistribution {
         let z = h.z;
         let len2 = h.length_squared();
         let v = match *self {
-            Blinn { exponent } => cos_power(h, len2, T::c(exponent)) * T::c((exponent + 2.0) * INV_2PI),
+            Blinn { exponent } => {
+                cos_power(h, len2, T::lift(exponent)) * T::lift((exponent + P::c(2.0)) * P::c(INV_2PI))
+            }
             AshikhminShirley { exponent_x, exponent_y } => {
                 let e = anisotropic_exponent(h, exponent_x, exponent_y);
-                cos_power(h, len2, e) * T::c(((exponent_x + 2.0) * (exponent_y + 2.0)).sqrt() * INV_2PI)
+                let norm = ((exponent_x + P::c(2.0)) * (exponent_y + P::c(2.0))).sqrt() * P::c(INV_2PI);
+                cos_power(h, len2, e) * T::lift(norm)
             }
             Beckmann { alpha_x, alpha_y } => {
                 // tan^2 theta (cos^2 phi/ax^2 + sin^2 phi/ay^2) and 1/cos^4 theta from h, with
                 // one division.
                 let inv_z2 = (z * z).recip();
-                let e = ((h.x * T::c(1.0 / alpha_x)).sqr() + (h.y * T::c(1.0 / alpha_y)).sqr()) * inv_z2;
+                let e = ((h.x * T::lift(alpha_x.recip())).sqr() + (h.y * T::lift(alpha_y.recip())).sqr()) * inv_z2;
                 let sec2 = len2 * inv_z2;
-                (-e).exp() * (sec2 * sec2) * T::c(1.0 / (PI * alpha_x * alpha_y))
+                (-e).exp() * (sec2 * sec2) * T::lift((P::c(PI) * alpha_x * alpha_y).recip())
             }
             Ggx { alpha_x, alpha_y } => {
                 // 1 / (pi ax ay (x^2/ax^2 + y^2/ay^2 + z^2)^2) of the unit vector, from h.
-                let t = (h.x * T::c(1.0 / alpha_x)).sqr() + (h.y * T::c(1.0 / alpha_y)).sqr() + z * z;
-                (len2 * len2) / (t * t) * T::c(1.0 / (PI * alpha_x * alpha_y))
+                let t = (h.x * T::lift(alpha_x.recip())).sqr() + (h.y * T::lift(alpha_y.recip())).sqr() + z * z;
+                (len2 * len2) / (t * t) * T::lift((P::c(PI) * alpha_x * alpha_y).recip())
             }
         };
         v.keep(z.gt(T::zero())).finite_or_zero()
@@ -78,7 +82,7 @@ impl MicrofacetDistribution {
         match *self {
             Blinn { .. } | AshikhminShirley { .. } => c,
             Beckmann { alpha_x, alpha_y } => {
-                let s = ((w.x * T::c(alpha_x)).sqr() + (w.y * T::c(alpha_y)).sqr()).sqrt();
+                let s = ((w.x * T::lift(alpha_x)).sqr() + (w.y * T::lift(alpha_y)).sqr()).sqrt();
                 // a = 1 / (alpha tan(theta)); Lambda = (erf(a) - 1)/2 + exp(-a^2)/(2 a sqrt(pi)),
                 // written with erfc for large a, so that |cos| Lambda =
                 // (s exp(-a^2)/sqrt(pi) - |cos| erfc(a)) / 2.
@@ -88,7 +92,7 @@ impl MicrofacetDistribution {
                 c + T::select(s.gt(T::zero()), l.max(T::zero()), T::zero())
             }
             Ggx { alpha_x, alpha_y } => {
-                let t = (w.x * T::c(alpha_x)).sqr() + (w.y * T::c(alpha_y)).sqr();
+                let t = (w.x * T::lift(alpha_x)).sqr() + (w.y * T::lift(alpha_y)).sqr();
                 (c + (c * c + t).sqrt()) * T::c(0.5)
             }
         }
@@ -126,10 +130,13 @@ impl MicrofacetDistribution {
     #[inline(always)]
     pub fn pdf_wh<T: Real>(&self, wo: V3<T>, wh: V3<T>) -> T {
         let v = match *self {
-            Blinn { exponent } => cos_power(wh, wh.length_squared(), T::c(exponent)) * T::c((exponent + 1.0) * INV_2PI),
+            Blinn { exponent } => {
+                cos_power(wh, wh.length_squared(), T::lift(exponent)) * T::lift((exponent + P::one()) * P::c(INV_2PI))
+            }
             AshikhminShirley { exponent_x, exponent_y } => {
                 let e = anisotropic_exponent(wh, exponent_x, exponent_y);
-                cos_power(wh, wh.length_squared(), e) * T::c(((exponent_x + 1.0) * (exponent_y + 1.0)).sqrt() * INV_2PI)
+                let norm = ((exponent_x + P::one()) * (exponent_y + P::one())).sqrt() * P::c(INV_2PI);
+                cos_power(wh, wh.length_squared(), e) * T::lift(norm)
             }
             Beckmann { .. } | Ggx { .. } => {
                 // G1(w) max(0, w.wh) D(wh) / cos(theta_w), with G1 = cos / A(w).
@@ -195,19 +202,19 @@ fn cos_power<T: Real>(h: V3<T>, len2: T, e: T) -> T {
 
 /// The Ashikhmin-Shirley exponent ex cos^2 phi + ey sin^2 phi of a unit direction.
 #[inline(always)]
-fn anisotropic_exponent<T: Real>(w: V3<T>, ex: f64, ey: f64) -> T {
+fn anisotropic_exponent<P: Scalar, T: Real>(w: V3<T>, ex: P, ey: P) -> T {
     if ex == ey {
-        return T::c(ex);
+        return T::lift(ex);
     }
     let (x2, y2) = (w.x * w.x, w.y * w.y);
     let s2 = x2 + y2;
-    T::select(s2.eq(T::zero()), T::c(ex), (T::c(ex) * x2 + T::c(ey) * y2) / s2)
+    T::select(s2.eq(T::zero()), T::lift(ex), (T::lift(ex) * x2 + T::lift(ey) * y2) / s2)
 }
 
 /// Ashikhmin & Shirley 2000, eq. 9: phi = atan(sqrt((ex+1)/(ey+1)) tan(pi u1 / 2)) in the first
 /// quadrant, mirrored into the other three; cos theta = u2^(1/(ex cos^2 phi + ey sin^2 phi + 1)).
 #[inline(always)]
-fn sample_ashikhmin_shirley<T: Real>(u: [T; 2], ex: f64, ey: f64) -> V3<T> {
+fn sample_ashikhmin_shirley<P: Scalar, T: Real>(u: [T; 2], ex: P, ey: P) -> V3<T> {
     let q = (u[0] * T::c(4.0)).floor().min(T::c(3.0));
     let uq = (u[0] * T::c(4.0) - q).clamp(T::zero(), T::one());
     let a = uq * T::c(0.5 * PI);
@@ -215,7 +222,7 @@ fn sample_ashikhmin_shirley<T: Real>(u: [T; 2], ex: f64, ey: f64) -> V3<T> {
         a
     } else {
         // |tan| keeps the quadrant where the rounded angle lands just past pi/2.
-        (T::c(((ex + 1.0) / (ey + 1.0)).sqrt()) * a.tan().abs()).atan()
+        (T::lift(((ex + P::one()) / (ey + P::one())).sqrt()) * a.tan().abs()).atan()
     };
     let phi = T::select(
         q.lt(T::one()),
@@ -223,7 +230,7 @@ fn sample_ashikhmin_shirley<T: Real>(u: [T; 2], ex: f64, ey: f64) -> V3<T> {
         T::select(q.lt(T::c(2.0)), T::c(PI) - phi0, T::select(q.lt(T::c(3.0)), T::c(PI) + phi0, T::c(2.0 * PI) - phi0)),
     );
     let (sp, cp) = phi.sin_cos();
-    let e = T::c(ex) * cp * cp + T::c(ey) * sp * sp;
+    let e = T::lift(ex) * cp * cp + T::lift(ey) * sp * sp;
     let cos_t = u[1].powf((e + T::one()).recip());
     let sin_t = (T::one() - cos_t * cos_t).safe_sqrt();
     V3::new(sin_t * cp, sin_t * sp, cos_t)
@@ -233,8 +240,9 @@ fn sample_ashikhmin_shirley<T: Real>(u: [T; 2], ex: f64, ey: f64) -> V3<T> {
 /// normals"): stretch wo to the unit-roughness configuration, sample the projected hemisphere
 /// seen from it, and unstretch the normal.
 #[inline(always)]
-fn sample_ggx_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> {
-    let vh = V3::new(wo.x * T::c(ax), wo.y * T::c(ay), wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
+fn sample_ggx_visible<P: Scalar, T: Real>(wo: V3<T>, ax: P, ay: P, u: [T; 2]) -> V3<T> {
+    let (ax, ay) = (T::lift(ax), T::lift(ay));
+    let vh = V3::new(wo.x * ax, wo.y * ay, wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
     let len2 = vh.x * vh.x + vh.y * vh.y;
     let inv = len2.sqrt().recip();
     let t1 = V3::select(len2.gt(T::zero()), V3::new(-vh.y * inv, vh.x * inv, T::zero()), V3::c(1.0, 0.0, 0.0));
@@ -246,7 +254,7 @@ fn sample_ggx_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> 
     let p2 = (T::one() - s) * (T::one() - p1 * p1).safe_sqrt() + s * (r * sp);
     let nz = (T::one() - p1 * p1 - p2 * p2).safe_sqrt();
     let nh = t1 * p1 + t2 * p2 + vh * nz;
-    V3::new(nh.x * T::c(ax), nh.y * T::c(ay), nh.z.max(T::c(1e-9))).normalize()
+    V3::new(nh.x * ax, nh.y * ay, nh.z.max(T::c(1e-9))).normalize()
 }
 
 /// Visible-normal sampling of Beckmann (Heitz & d'Eon 2014, "Importance sampling
@@ -256,8 +264,9 @@ fn sample_ggx_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> 
 /// x is drawn by inverting its CDF (`sample_beckmann_slope_x`). The slopes are then rotated to
 /// wo's azimuth and unstretched.
 #[inline(always)]
-fn sample_beckmann_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V3<T> {
-    let v = V3::new(wo.x * T::c(ax), wo.y * T::c(ay), wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
+fn sample_beckmann_visible<P: Scalar, T: Real>(wo: V3<T>, ax: P, ay: P, u: [T; 2]) -> V3<T> {
+    let (ax, ay) = (T::lift(ax), T::lift(ay));
+    let v = V3::new(wo.x * ax, wo.y * ay, wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
     let sin_t = (T::one() - v.z * v.z).safe_sqrt();
     let normal = sin_t.lt(T::c(1e-7));
     // Normal incidence: the visible slopes are the slopes, a 2D Gaussian.
@@ -270,8 +279,8 @@ fn sample_beckmann_visible<T: Real>(wo: V3<T>, ax: f64, ay: f64, u: [T; 2]) -> V
     let lim = T::one() - T::c(T::EPSILON);
     let y = (u[1].mul_add(T::c(2.0), -T::one())).clamp(-lim, lim).erfinv();
     let (cp, sp) = (v.x * inv_sin, v.y * inv_sin);
-    let sx = T::select(normal, r * cp0, cp * x - sp * y) * T::c(ax);
-    let sy = T::select(normal, r * sp0, sp * x + cp * y) * T::c(ay);
+    let sx = T::select(normal, r * cp0, cp * x - sp * y) * ax;
+    let sy = T::select(normal, r * sp0, sp * x + cp * y) * ay;
     let m = V3::new(-sx, -sy, T::one()).normalize_or(V3::c(0.0, 0.0, 1.0));
     V3::select(m.is_finite(), m, V3::c(0.0, 0.0, 1.0))
 }
@@ -402,15 +411,23 @@ pub const DISTRIBUTION: Param = Param {
     doc: "blinn {exponent} | ashikhmin-shirley {exponent_x, exponent_y} | beckmann/ggx {alpha | alpha_x, alpha_y in [0.0001, 10]}",
 };
 
-/// Resolve `alpha` or (`alpha_x`, `alpha_y`) into an anisotropic pair.
-pub fn alpha_pair(path: &str, a: Option<f64>, ax: Option<f64>, ay: Option<f64>) -> Result<(f64, f64), DescError> {
+/// Resolve `alpha` or (`alpha_x`, `alpha_y`) into an anisotropic pair (`alpha` seeds both).
+pub fn alpha_pair<P: Scalar>(
+    path: &str,
+    a: Option<f64>,
+    ax: Option<f64>,
+    ay: Option<f64>,
+    seeds: &Seeds,
+) -> Result<(P, P), DescError> {
     match (a, ax, ay) {
         (Some(a), None, None) => {
-            let a = ALPHA.check(&join(path, "alpha"), a)?;
+            let p = join(path, "alpha");
+            let a = seeds.num(&p, ALPHA.check(&p, a)?);
             Ok((a, a))
         }
         (None, Some(x), Some(y)) => {
-            Ok((ALPHA_X.check(&join(path, "alpha_x"), x)?, ALPHA_Y.check(&join(path, "alpha_y"), y)?))
+            let (px, py) = (join(path, "alpha_x"), join(path, "alpha_y"));
+            Ok((seeds.num(&px, ALPHA_X.check(&px, x)?), seeds.num(&py, ALPHA_Y.check(&py, y)?)))
         }
         (Some(_), _, _) => Err(err(path, "give either `alpha` or both `alpha_x` and `alpha_y`, not both forms")),
         (None, Some(_), None) => {
@@ -424,23 +441,26 @@ pub fn alpha_pair(path: &str, a: Option<f64>, ax: Option<f64>, ay: Option<f64>) 
 }
 
 impl DistributionDesc {
-    pub fn build(&self, path: &str) -> Result<MicrofacetDistribution, DescError> {
+    /// The distribution, the fields `seeds` names as variables of `P`.
+    pub fn build<P: Scalar>(&self, path: &str, seeds: &Seeds) -> Result<MicrofacetDistribution<P>, DescError> {
         Ok(match *self {
             DistributionDesc::Blinn(BlinnDesc { exponent: e }) => {
-                MicrofacetDistribution::Blinn { exponent: EXPONENT.check(&join(path, "exponent"), e)? }
+                let p = join(path, "exponent");
+                MicrofacetDistribution::Blinn { exponent: seeds.num(&p, EXPONENT.check(&p, e)?) }
             }
             DistributionDesc::AshikhminShirley(AshikhminShirleyDesc { exponent_x, exponent_y }) => {
+                let (px, py) = (join(path, "exponent_x"), join(path, "exponent_y"));
                 MicrofacetDistribution::AshikhminShirley {
-                    exponent_x: EXPONENT_X.check(&join(path, "exponent_x"), exponent_x)?,
-                    exponent_y: EXPONENT_Y.check(&join(path, "exponent_y"), exponent_y)?,
+                    exponent_x: seeds.num(&px, EXPONENT_X.check(&px, exponent_x)?),
+                    exponent_y: seeds.num(&py, EXPONENT_Y.check(&py, exponent_y)?),
                 }
             }
             DistributionDesc::Beckmann(AlphaDesc { alpha, alpha_x, alpha_y }) => {
-                let (ax, ay) = alpha_pair(path, alpha, alpha_x, alpha_y)?;
+                let (ax, ay) = alpha_pair(path, alpha, alpha_x, alpha_y, seeds)?;
                 MicrofacetDistribution::Beckmann { alpha_x: ax, alpha_y: ay }
             }
             DistributionDesc::Ggx(AlphaDesc { alpha, alpha_x, alpha_y }) => {
-                let (ax, ay) = alpha_pair(path, alpha, alpha_x, alpha_y)?;
+                let (ax, ay) = alpha_pair(path, alpha, alpha_x, alpha_y, seeds)?;
                 MicrofacetDistribution::Ggx { alpha_x: ax, alpha_y: ay }
             }
         })

@@ -2,7 +2,7 @@
 //! that feed them.
 
 use crate::geometry::{Vec2, Vec3};
-use crate::lanes::{Real, V3};
+use crate::lanes::{Real, Scalar, V3};
 use crate::math::{FRAC_1_PI, INV_2PI, INV_4PI, ONE_MINUS_EPSILON, PI};
 use rand_core::Rng;
 use rand_pcg::Pcg64;
@@ -115,8 +115,8 @@ pub const UNIFORM_SPHERE_PDF: f64 = INV_4PI;
 /// Direction about +z with density (n + 1)/(2 pi) cos^n(theta) on the upper hemisphere: the
 /// Phong lobe (Lafortune & Willems 1994, "Using the modified Phong reflectance model").
 #[inline(always)]
-pub fn cosine_power<T: Real>(u: [T; 2], n: f64) -> V3<T> {
-    let cos_t = u[0].powf(T::c(1.0 / (n + 1.0)));
+pub fn cosine_power<P: Scalar, T: Real>(u: [T; 2], n: P) -> V3<T> {
+    let cos_t = u[0].powf(T::lift((n + P::one()).recip()));
     let sin_t = (T::one() - cos_t * cos_t).safe_sqrt();
     let (s, c) = (T::c(2.0 * PI) * u[1]).sin_cos();
     V3::new(sin_t * c, sin_t * s, cos_t)
@@ -129,8 +129,9 @@ pub fn sample_cosine_power(u: Vec2, n: f64) -> Vec3 {
 
 /// Density of `cosine_power` at a direction with the given cosine to the lobe axis.
 #[inline(always)]
-pub fn cosine_power_density<T: Real>(cos_t: T, n: f64) -> T {
-    (cos_t.max(T::zero()).min(T::one()).powf(T::c(n)) * T::c((n + 1.0) * INV_2PI)).keep(cos_t.gt(T::zero()))
+pub fn cosine_power_density<P: Scalar, T: Real>(cos_t: T, n: P) -> T {
+    let norm = T::lift((n + P::one()) * P::c(INV_2PI));
+    (cos_t.max(T::zero()).min(T::one()).powf(T::lift(n)) * norm).keep(cos_t.gt(T::zero()))
 }
 
 /// `cosine_power_density` in f64.

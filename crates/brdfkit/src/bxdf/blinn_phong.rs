@@ -13,8 +13,8 @@
 
 use super::phong::{AMBIENT, DIFFUSE, EXPONENT, PhongDesc, SPECULAR, diffuse_share, phong_fields};
 use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
-use crate::catalog::{Description, Kind, ModelInfo, Param};
-use crate::lanes::{C3, Real, V3};
+use crate::catalog::{Description, Kind, ModelInfo, Param, Seeds};
+use crate::lanes::{C3, Real, Scalar, V3};
 use crate::material::DescError;
 use crate::math::{FRAC_1_PI, PI};
 use crate::sampling::{cosine_power, cosine_power_density};
@@ -25,24 +25,26 @@ use std::path::Path;
 /// Blinn 1977, "Models of light reflection for computer synthesized pictures", read as a BRDF:
 /// f = kd/pi + ks (n.h)^n, with h the half vector of wo and wi.
 #[derive(Clone, Debug, PartialEq)]
-pub struct BlinnPhong {
-    pub diffuse: Rgb,
-    pub specular: Rgb,
-    pub exponent: f64,
+pub struct BlinnPhong<P = f64> {
+    pub diffuse: Rgb<P>,
+    pub specular: Rgb<P>,
+    pub exponent: P,
     pub normalized: bool,
     pub ambient: Rgb,
 }
 
-impl BlinnPhong {
+impl<P: Scalar> BlinnPhong<P> {
     /// Scale of the specular lobe: (n + 8)/(8 pi) when normalized, else 1.
-    pub fn specular_scale(&self) -> f64 {
-        if self.normalized { (self.exponent + 8.0) / (8.0 * PI) } else { 1.0 }
+    pub fn specular_scale(&self) -> P {
+        if self.normalized { (self.exponent + P::c(8.0)) / P::c(8.0 * PI) } else { P::one() }
     }
 }
 
-impl TwoLobes for BlinnPhong {
-    fn diffuse_probability(&self) -> f64 {
-        let s = self.specular.luminance().max(0.0) * self.specular_scale() * 8.0 * PI / (self.exponent + 8.0);
+impl<P: Scalar> TwoLobes for BlinnPhong<P> {
+    type P = P;
+    fn diffuse_probability(&self) -> P {
+        let lum = self.specular.luminance_p().max(P::zero());
+        let s = lum * self.specular_scale() * P::c(8.0) * P::c(PI) / (self.exponent + P::c(8.0));
         diffuse_share(self.diffuse, s)
     }
     #[inline(always)]
@@ -52,7 +54,7 @@ impl TwoLobes for BlinnPhong {
     }
 }
 
-impl Model for BlinnPhong {
+impl<P: Scalar> Model for BlinnPhong<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
@@ -60,9 +62,9 @@ impl Model for BlinnPhong {
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
         let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
-        let spec = h.z.min(T::one()).max(T::zero()).powf(T::c(self.exponent)).keep(h.z.gt(T::zero()))
-            * T::c(self.specular_scale());
-        (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
+        let spec = h.z.min(T::one()).max(T::zero()).powf(T::lift(self.exponent)).keep(h.z.gt(T::zero()))
+            * T::lift(self.specular_scale());
+        (C3::c(self.diffuse.map_p(|d| d * P::c(FRAC_1_PI))) + C3::splat(spec).tint(self.specular))
             .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
             .finite_or_zero()
     }
@@ -89,7 +91,7 @@ impl Model for BlinnPhong {
 pub struct BlinnPhongDesc(pub PhongDesc);
 
 impl Description for BlinnPhongDesc {
-    type Model = BlinnPhong;
+    type Model<P: Scalar> = BlinnPhong<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "blinn-phong",
         summary: "Blinn 1977 as a BRDF: kd/pi + ks (n.h)^n",
@@ -103,8 +105,8 @@ impl Description for BlinnPhongDesc {
         example: r#"{"type":"blinn-phong","diffuse":[0.1,0.2,0.5],"specular":0.3,"exponent":60,"normalized":true}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<BlinnPhong, DescError> {
-        let (diffuse, specular, exponent, normalized, ambient) = phong_fields(&self.0, path)?;
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<BlinnPhong<P>, DescError> {
+        let (diffuse, specular, exponent, normalized, ambient) = phong_fields(&self.0, path, seeds)?;
         Ok(BlinnPhong { diffuse, specular, exponent, normalized, ambient })
     }
 }

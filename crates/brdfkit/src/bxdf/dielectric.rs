@@ -9,9 +9,10 @@
 
 use super::specular_transmission::{ETA, radiance_scale, refract_local};
 use super::{BxdfFlags, Model, Reciprocity, Sampled, TransportMode};
-use crate::catalog::{Description, ModelInfo};
+use crate::catalog::{Description, ModelInfo, Seeds};
 use crate::fresnel::fr_dielectric;
 use crate::geometry::Vec3;
+use crate::lanes::Scalar;
 use crate::lanes::{C3, Mask, Real, V3};
 use crate::material::{DescError, Eta, join};
 use crate::spectrum::Rgb;
@@ -89,7 +90,7 @@ pub struct DielectricDesc {
 }
 
 impl Description for DielectricDesc {
-    type Model = Dielectric;
+    type Model<P: Scalar> = Dielectric;
     const INFO: ModelInfo = ModelInfo {
         name: "dielectric",
         summary: "smooth dielectric: specular reflection F and refraction 1 - F",
@@ -97,7 +98,7 @@ impl Description for DielectricDesc {
         example: r#"{"type":"dielectric","eta":1.5}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Dielectric, DescError> {
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, _seeds: &Seeds) -> Result<Dielectric, DescError> {
         Ok(Dielectric { eta: self.eta.resolve(&join(path, "eta"))? })
     }
 }

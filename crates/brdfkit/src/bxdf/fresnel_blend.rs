@@ -10,9 +10,9 @@
 //! distribution reflected about.
 
 use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
-use crate::catalog::{Description, ModelInfo, Param, nonneg_color, reflectance01};
+use crate::catalog::{Description, ModelInfo, Param, Seeds, nonneg_color, reflectance01};
 use crate::fresnel::fr_schlick;
-use crate::lanes::{C3, Real, V3};
+use crate::lanes::{C3, Real, Scalar, V3};
 use crate::material::{Color, DescError, join};
 use crate::math::PI;
 use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
@@ -24,10 +24,10 @@ use std::path::Path;
 /// 28/(23 pi) Rd (1 - Rs) (1 - (1 - cos_i/2)^5) (1 - (1 - cos_o/2)^5) plus specular
 /// D(wh) F_schlick(wi.wh) / (4 |wi.wh| max(cos_i, cos_o)), with D any normalised distribution.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FresnelBlend {
-    pub diffuse: Rgb,
-    pub specular: Rgb,
-    pub distribution: MicrofacetDistribution,
+pub struct FresnelBlend<P = f64> {
+    pub diffuse: Rgb<P>,
+    pub specular: Rgb<P>,
+    pub distribution: MicrofacetDistribution<P>,
 }
 
 /// (1 - cos/2)^5.
@@ -36,9 +36,10 @@ fn p5<T: Real>(c: T) -> T {
     (T::one() - T::c(0.5) * c).powi(5)
 }
 
-impl TwoLobes for FresnelBlend {
-    fn diffuse_probability(&self) -> f64 {
-        0.5
+impl<P: Scalar> TwoLobes for FresnelBlend<P> {
+    type P = P;
+    fn diffuse_probability(&self) -> P {
+        P::c(0.5)
     }
     #[inline(always)]
     fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask) {
@@ -47,7 +48,7 @@ impl TwoLobes for FresnelBlend {
     }
 }
 
-impl Model for FresnelBlend {
+impl<P: Scalar> Model for FresnelBlend<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
@@ -55,7 +56,7 @@ impl Model for FresnelBlend {
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
         let k = (T::one() - p5(wi.z)) * (T::one() - p5(wo.z)) * T::c(28.0 / (23.0 * PI));
-        let diffuse = C3::splat(k).tint(self.diffuse * (Rgb::ONE - self.specular));
+        let diffuse = C3::splat(k).tint(self.diffuse.zip_p(self.specular, |d, s| d * (P::one() - s)));
         let h = wo + wi;
         let len2 = h.length_squared();
         let wh = h * len2.sqrt().recip();
@@ -73,7 +74,7 @@ impl Model for FresnelBlend {
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         let glossy = self.distribution.pdf_reflected(wo, wi);
-        two_lobe_density(0.5, wi.z, glossy).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
+        two_lobe_density(P::c(0.5), wi.z, glossy).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
     }
 }
 
@@ -90,7 +91,7 @@ pub struct FresnelBlendDesc {
 }
 
 impl Description for FresnelBlendDesc {
-    type Model = FresnelBlend;
+    type Model<P: Scalar> = FresnelBlend<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "fresnel-blend",
         summary: "Ashikhmin-Shirley 2000 coupled diffuse and glossy coat",
@@ -98,11 +99,12 @@ impl Description for FresnelBlendDesc {
         example: r#"{"type":"fresnel-blend","diffuse":[0.6,0.1,0.1],"specular":0.05,"distribution":{"type":"ggx","alpha":0.15}}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<FresnelBlend, DescError> {
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<FresnelBlend<P>, DescError> {
+        let (pd, ps) = (join(path, "diffuse"), join(path, "specular"));
         Ok(FresnelBlend {
-            diffuse: DIFFUSE.check_color(&join(path, "diffuse"), &self.diffuse)?,
-            specular: SPECULAR.check_color(&join(path, "specular"), &self.specular)?,
-            distribution: self.distribution.build(&join(path, "distribution"))?,
+            diffuse: seeds.color(&pd, DIFFUSE.check_color(&pd, &self.diffuse)?),
+            specular: seeds.color(&ps, SPECULAR.check_color(&ps, &self.specular)?),
+            distribution: self.distribution.build(&join(path, "distribution"), seeds)?,
         })
     }
 }

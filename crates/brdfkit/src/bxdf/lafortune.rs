@@ -11,8 +11,8 @@
 //! estimated albedos.
 
 use super::{BxdfFlags, Model, Sampled, TransportMode, reflection_sample};
-use crate::catalog::{Description, Kind, MAX_EXPONENT, ModelInfo, Param, nonneg_color};
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::catalog::{Description, Kind, MAX_EXPONENT, ModelInfo, Param, Seeds, nonneg_color};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{Color, DescError, err, join};
 use crate::math::{FRAC_1_PI, PI};
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_density, cosine_power, cosine_power_density};
@@ -23,55 +23,55 @@ use std::path::Path;
 /// One lobe: (cx wo.x wi.x + cy wo.y wi.y + cz wo.z wi.z)^exponent per channel; zero where the
 /// base is not positive.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LafortuneLobe {
-    pub cx: Rgb,
-    pub cy: Rgb,
-    pub cz: Rgb,
-    pub exponent: Rgb,
+pub struct LafortuneLobe<P = f64> {
+    pub cx: Rgb<P>,
+    pub cy: Rgb<P>,
+    pub cz: Rgb<P>,
+    pub exponent: Rgb<P>,
 }
 
 /// Lafortune, Foo, Torrance & Greenberg 1997, "Non-linear approximation of reflectance
 /// functions": f = diffuse/pi + sum over lobes of (cx wo.x wi.x + cy wo.y wi.y + cz wo.z wi.z)^n.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Lafortune {
-    pub diffuse: Rgb,
-    pub lobes: Vec<LafortuneLobe>,
+pub struct Lafortune<P = f64> {
+    pub diffuse: Rgb<P>,
+    pub lobes: Vec<LafortuneLobe<P>>,
 }
 
 /// The sampling shape of a lobe for the lanes' wo: its unit axis, and its weight (peak value
 /// |a|^n times the lobe's solid angle 2 pi / (n + 1)).
 #[inline(always)]
-fn shape<T: Real>(lobe: &LafortuneLobe, wo: V3<T>) -> (V3<T>, T) {
-    let a =
-        V3::new(wo.x * T::c(lobe.cx.luminance()), wo.y * T::c(lobe.cy.luminance()), wo.z * T::c(lobe.cz.luminance()));
+fn shape<P: Scalar, T: Real>(lobe: &LafortuneLobe<P>, wo: V3<T>) -> (V3<T>, T) {
+    let lum = |c: Rgb<P>| T::lift(c.luminance_p());
+    let a = V3::new(wo.x * lum(lobe.cx), wo.y * lum(lobe.cy), wo.z * lum(lobe.cz));
     let n = sampling_exponent(lobe);
     let len = a.length();
-    let w = (len.powf(T::c(n)) * T::c(2.0 * PI / (n + 1.0))).keep(len.gt(T::zero())).finite_or_zero();
+    let w = (len.powf(T::lift(n)) * T::lift(P::c(2.0 * PI) / (n + P::one()))).keep(len.gt(T::zero())).finite_or_zero();
     (a * len.recip(), w)
 }
 
 /// The exponent a lobe is sampled with: its luminance-averaged exponent.
-fn sampling_exponent(lobe: &LafortuneLobe) -> f64 {
-    lobe.exponent.luminance().max(0.0)
+fn sampling_exponent<P: Scalar>(lobe: &LafortuneLobe<P>) -> P {
+    lobe.exponent.luminance_p().max(P::zero())
 }
 
-impl Lafortune {
+impl<P: Scalar> Lafortune<P> {
     /// The diffuse term's sampling weight (1 when every weight vanishes).
     #[inline(always)]
     fn diffuse_weight<T: Real>(&self, lobes_total: T) -> T {
-        let d = T::c(self.diffuse.luminance().max(0.0));
+        let d = T::lift(self.diffuse.luminance_p().max(P::zero()));
         T::select((d + lobes_total).gt(T::zero()), d, T::one())
     }
 }
 
-impl Model for Lafortune {
+impl<P: Scalar> Model for Lafortune<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
 
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
-        let mut v = C3::c(self.diffuse * FRAC_1_PI);
+        let mut v = C3::c(self.diffuse.map_p(|d| d * P::c(FRAC_1_PI)));
         let (x, y, z) = (wo.x * wi.x, wo.y * wi.y, wo.z * wi.z);
         for l in &self.lobes {
             // A channel with the previous one's coefficients and exponent has its value: a grey
@@ -82,8 +82,8 @@ impl Model for Lafortune {
                     && (l.cx[c], l.cy[c], l.cz[c], l.exponent[c])
                         == (l.cx[c - 1], l.cy[c - 1], l.cz[c - 1], l.exponent[c - 1]);
                 if !same {
-                    let base = x * T::c(l.cx[c]) + y * T::c(l.cy[c]) + z * T::c(l.cz[c]);
-                    p = base.max(T::zero()).powf(T::c(l.exponent[c])).keep(base.gt(T::zero()));
+                    let base = x * T::lift(l.cx[c]) + y * T::lift(l.cy[c]) + z * T::lift(l.cz[c]);
+                    p = base.max(T::zero()).powf(T::lift(l.exponent[c])).keep(base.gt(T::zero()));
                 }
                 v.0[c] += p;
             }
@@ -155,7 +155,7 @@ pub struct LobeDesc {
 }
 
 impl Description for LafortuneDesc {
-    type Model = Lafortune;
+    type Model<P: Scalar> = Lafortune<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "lafortune",
         summary: "Lafortune 1997: diffuse/pi + sum of (cx x x' + cy y y' + cz z z')^n lobes",
@@ -170,7 +170,7 @@ impl Description for LafortuneDesc {
         example: r#"{"type":"lafortune","diffuse":0.2,"lobes":[{"cx":-1.0,"cy":-1.0,"cz":0.95,"exponent":20},{"cx":0.6,"cy":0.6,"cz":0.6,"exponent":5}]}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Lafortune, DescError> {
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<Lafortune<P>, DescError> {
         let lp = join(path, "lobes");
         if self.lobes.len() > MAX_LOBES {
             return Err(err(&lp, format!("at most {MAX_LOBES} lobes, got {}", self.lobes.len())));
@@ -178,13 +178,18 @@ impl Description for LafortuneDesc {
         let mut lobes = Vec::with_capacity(self.lobes.len());
         for (i, l) in self.lobes.iter().enumerate() {
             let p = format!("{lp}[{i}]");
+            let field = |name: &str, kind: &Param, c: &Color| {
+                let f = join(&p, name);
+                Ok::<Rgb<P>, DescError>(seeds.color(&f, kind.check_color(&f, c)?))
+            };
             lobes.push(LafortuneLobe {
-                cx: COEFFICIENT.check_color(&join(&p, "cx"), &l.cx)?,
-                cy: COEFFICIENT.check_color(&join(&p, "cy"), &l.cy)?,
-                cz: COEFFICIENT.check_color(&join(&p, "cz"), &l.cz)?,
-                exponent: LOBE_EXPONENT.check_color(&join(&p, "exponent"), &l.exponent)?,
+                cx: field("cx", &COEFFICIENT, &l.cx)?,
+                cy: field("cy", &COEFFICIENT, &l.cy)?,
+                cz: field("cz", &COEFFICIENT, &l.cz)?,
+                exponent: field("exponent", &LOBE_EXPONENT, &l.exponent)?,
             });
         }
-        Ok(Lafortune { diffuse: DIFFUSE.check_color(&join(path, "diffuse"), &self.diffuse)?, lobes })
+        let pd = join(path, "diffuse");
+        Ok(Lafortune { diffuse: seeds.color(&pd, DIFFUSE.check_color(&pd, &self.diffuse)?), lobes })
     }
 }

@@ -6,9 +6,9 @@
 //! Sampling: cosine-weighted.
 
 use super::{BxdfFlags, Model, Sampled, TransportMode, reflection_sample};
-use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
+use crate::catalog::{Description, ModelInfo, Param, Seeds, nonneg_color};
 use crate::geometry::Vec3;
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{Color, DescError, join};
 use crate::math::FRAC_1_PI;
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_density};
@@ -18,24 +18,24 @@ use std::path::Path;
 
 /// Lambert 1760, "Photometria": f = R / pi, the same in every direction.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Lambertian {
-    pub reflectance: Rgb,
+pub struct Lambertian<P = f64> {
+    pub reflectance: Rgb<P>,
 }
 
-impl Lambertian {
-    pub fn new(reflectance: Rgb) -> Lambertian {
+impl<P: Scalar> Lambertian<P> {
+    pub fn new(reflectance: Rgb<P>) -> Lambertian<P> {
         Lambertian { reflectance }
     }
 }
 
-impl Model for Lambertian {
+impl<P: Scalar> Model for Lambertian<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION
     }
 
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
-        C3::c(self.reflectance * FRAC_1_PI).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+        C3::c(self.reflectance.map_p(|r| r * P::c(FRAC_1_PI))).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
     }
 
     #[inline(always)]
@@ -49,11 +49,11 @@ impl Model for Lambertian {
     }
 
     fn rho_hd(&self, wo: Vec3, _mode: TransportMode) -> Rgb {
-        if wo.z > 0.0 { self.reflectance } else { Rgb::ZERO }
+        if wo.z > 0.0 { self.reflectance.value() } else { Rgb::ZERO }
     }
 
     fn rho_hh(&self, _mode: TransportMode) -> Rgb {
-        self.reflectance
+        self.reflectance.value()
     }
 }
 
@@ -67,7 +67,7 @@ pub struct LambertianDesc {
 }
 
 impl Description for LambertianDesc {
-    type Model = Lambertian;
+    type Model<P: Scalar> = Lambertian<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "lambertian",
         summary: "Lambert: f = R/pi",
@@ -75,7 +75,8 @@ impl Description for LambertianDesc {
         example: r#"{"type":"lambertian","reflectance":[0.8,0.6,0.4]}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Lambertian, DescError> {
-        Ok(Lambertian::new(REFLECTANCE.check_color(&join(path, "reflectance"), &self.reflectance)?))
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<Lambertian<P>, DescError> {
+        let p = join(path, "reflectance");
+        Ok(Lambertian::new(seeds.color(&p, REFLECTANCE.check_color(&p, &self.reflectance)?)))
     }
 }

@@ -3,7 +3,7 @@
 //! Blinn-Phong, Ward, Fresnel blend, Lafortune).
 
 use super::{Model, Sampled, TransportMode};
-use crate::lanes::{Mask, Real, V3};
+use crate::lanes::{Mask, Real, Scalar, V3};
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_density};
 
 /// The sample of a one-sided reflection model at `wi`, drawn by the caller in the lanes `ok`:
@@ -34,7 +34,10 @@ pub(crate) fn reflection_sample<T: Real, M: Model + ?Sized>(
 /// picked by a probability (Phong, Blinn-Phong, Ward, Fresnel blend).
 pub(crate) trait TwoLobes: Model {
     /// The probability of sampling the diffuse lobe.
-    fn diffuse_probability(&self) -> f64;
+    /// The parameters' number type: the probability is one of them, so that the density has
+    /// its derivatives.
+    type P: Scalar;
+    fn diffuse_probability(&self) -> Self::P;
     /// A direction from the glossy lobe, and the lanes where it exists.
     fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask);
 }
@@ -48,7 +51,7 @@ pub(crate) fn diffuse_or_glossy<T: Real, M: TwoLobes>(
     u: [T; 2],
     mode: TransportMode,
 ) -> Sampled<T> {
-    let p_diffuse = m.diffuse_probability();
+    let p_diffuse = m.diffuse_probability().value();
     if p_diffuse >= 1.0 {
         return reflection_sample(m, wo, cosine_hemisphere(u), T::Mask::splat(true), mode);
     }
@@ -63,13 +66,13 @@ pub(crate) fn diffuse_or_glossy<T: Real, M: TwoLobes>(
 
 /// The density of `diffuse_or_glossy`: p_diffuse cos(theta_i)/pi + (1 - p_diffuse) glossy.
 #[inline(always)]
-pub(crate) fn two_lobe_density<T: Real>(p_diffuse: f64, cos_i: T, glossy: T) -> T {
+pub(crate) fn two_lobe_density<P: Scalar, T: Real>(p_diffuse: P, cos_i: T, glossy: T) -> T {
     let d = cosine_hemisphere_density(cos_i);
-    if p_diffuse >= 1.0 {
+    if p_diffuse.value() >= 1.0 {
         d
-    } else if p_diffuse <= 0.0 {
+    } else if p_diffuse.value() <= 0.0 {
         glossy
     } else {
-        d * T::c(p_diffuse) + glossy * T::c(1.0 - p_diffuse)
+        d * T::lift(p_diffuse) + glossy * T::lift(P::one() - p_diffuse)
     }
 }

@@ -7,7 +7,10 @@
 //!
 //! A model is written once, as an implementation of [`Model`] generic over the number type
 //! ([`crate::lanes::Real`]): `f64` for one pair at a time, f32 SIMD lanes for the batch path and
-//! the renderer. The scalar interface [`BxDF`] (f, sample_f, pdf in `Vec3` and `Rgb`) follows
+//! the renderer. A model's parameters are of their own type `P` ([`crate::lanes::Scalar`],
+//! `f64` by default, dual numbers for derivatives with respect to them), derived from in `P`
+//! and brought into the lanes with `Real::lift`. The scalar interface [`BxDF`] (f, sample_f,
+//! pdf in `Vec3` and `Rgb`) follows
 //! for every model. A model's file also holds its material description (the serde struct, its
 //! parameter ranges and catalogue entry, and the validation that builds the model); adding a
 //! model is that file plus its line in [`for_each_model!`].
@@ -40,7 +43,7 @@ pub use torrance_sparrow::{Masking, MaskingDesc, MicrofacetDesc, TorranceSparrow
 pub use ward::{Ward, WardDesc};
 
 use crate::geometry::{Vec2, Vec3};
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::sampling::{UNIFORM_HEMISPHERE_PDF, sample_uniform_hemisphere};
 use crate::spectrum::Rgb;
 use bitflags::bitflags;
@@ -347,24 +350,25 @@ pub fn rho_hh_monte_carlo<B: Model + ?Sized>(b: &B, mode: TransportMode, n_wo: u
     sum / count.max(1) as f64
 }
 
-/// Every model of the material description: the `Bxdf` variant, the model's type, its
-/// description type (with `crate::catalog::Description`) and the name of its `type` field.
+/// Every model of the material description: the `Bxdf` variant, the model's type (of
+/// parameters `P` where it has parameters to differentiate), its description type (with
+/// `crate::catalog::Description`) and the name of its `type` field.
 /// This list is the one place a model is registered; `callback!` receives it.
 macro_rules! for_each_model {
     ($callback:ident) => {
         $callback! {
-            Lambertian($crate::bxdf::Lambertian, $crate::bxdf::LambertianDesc) = "lambertian",
-            OrenNayar($crate::bxdf::OrenNayar, $crate::bxdf::OrenNayarDesc) = "oren-nayar",
-            Phong($crate::bxdf::Phong, $crate::bxdf::PhongDesc) = "phong",
-            BlinnPhong($crate::bxdf::BlinnPhong, $crate::bxdf::BlinnPhongDesc) = "blinn-phong",
-            TorranceSparrow($crate::bxdf::TorranceSparrow, $crate::bxdf::MicrofacetDesc) = "microfacet",
+            Lambertian($crate::bxdf::Lambertian<P>, $crate::bxdf::LambertianDesc) = "lambertian",
+            OrenNayar($crate::bxdf::OrenNayar<P>, $crate::bxdf::OrenNayarDesc) = "oren-nayar",
+            Phong($crate::bxdf::Phong<P>, $crate::bxdf::PhongDesc) = "phong",
+            BlinnPhong($crate::bxdf::BlinnPhong<P>, $crate::bxdf::BlinnPhongDesc) = "blinn-phong",
+            TorranceSparrow($crate::bxdf::TorranceSparrow<P>, $crate::bxdf::MicrofacetDesc) = "microfacet",
             SpecularReflection($crate::bxdf::SpecularReflection, $crate::bxdf::SpecularReflectionDesc) = "specular-reflection",
             SpecularTransmission($crate::bxdf::SpecularTransmission, $crate::bxdf::SpecularTransmissionDesc) = "specular-transmission",
             Dielectric($crate::bxdf::Dielectric, $crate::bxdf::DielectricDesc) = "dielectric",
-            RoughDielectric($crate::bxdf::RoughDielectric, $crate::bxdf::RoughDielectricDesc) = "rough-dielectric",
-            FresnelBlend($crate::bxdf::FresnelBlend, $crate::bxdf::FresnelBlendDesc) = "fresnel-blend",
-            Lafortune($crate::bxdf::Lafortune, $crate::bxdf::LafortuneDesc) = "lafortune",
-            Ward($crate::bxdf::Ward, $crate::bxdf::WardDesc) = "ward",
+            RoughDielectric($crate::bxdf::RoughDielectric<P>, $crate::bxdf::RoughDielectricDesc) = "rough-dielectric",
+            FresnelBlend($crate::bxdf::FresnelBlend<P>, $crate::bxdf::FresnelBlendDesc) = "fresnel-blend",
+            Lafortune($crate::bxdf::Lafortune<P>, $crate::bxdf::LafortuneDesc) = "lafortune",
+            Ward($crate::bxdf::Ward<P>, $crate::bxdf::WardDesc) = "ward",
             Measured($crate::measured::Measured, $crate::measured::MeasuredDesc) = "measured",
         }
     };
@@ -380,13 +384,14 @@ pub trait ModelVisitor {
 
 macro_rules! bxdf_enum {
     ($($variant:ident($model:ty, $desc:ty) = $name:literal),* $(,)?) => {
-        /// Any reflection model of brdfkit.
+        /// Any reflection model of brdfkit, of parameters `P` (`f64`, or dual numbers for
+        /// derivatives with respect to them).
         #[derive(Clone, Debug, PartialEq)]
-        pub enum Bxdf {
+        pub enum Bxdf<P: Scalar = f64> {
             $($variant($model)),*
         }
 
-        impl Bxdf {
+        impl<P: Scalar> Bxdf<P> {
             /// The model's name as the material description spells it.
             pub fn model_name(&self) -> &'static str {
                 match self {
@@ -403,7 +408,7 @@ macro_rules! bxdf_enum {
             }
         }
 
-        impl Model for Bxdf {
+        impl<P: Scalar> Model for Bxdf<P> {
             #[inline]
             fn flags(&self) -> BxdfFlags {
                 match self {
@@ -448,7 +453,7 @@ macro_rules! bxdf_enum {
 }
 for_each_model!(bxdf_enum);
 
-impl Bxdf {
+impl<P: Scalar> Bxdf<P> {
     /// The ambient coefficient used by classic local shading (Phong and Blinn-Phong), else 0.
     pub fn ambient(&self) -> Rgb {
         match self {

@@ -7,8 +7,8 @@
 //! Sampling: cosine-weighted.
 
 use super::{BxdfFlags, Model, Sampled, TransportMode, reflection_sample};
-use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::catalog::{Description, ModelInfo, Param, Seeds, nonneg_color};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{Color, DescError, join};
 use crate::math::FRAC_1_PI;
 use crate::sampling::{cosine_hemisphere, cosine_hemisphere_density};
@@ -20,23 +20,23 @@ use std::path::Path;
 /// f = R/pi (A + B max(0, cos(phi_i - phi_o)) sin(alpha) tan(beta)), alpha = max(theta_i, theta_o),
 /// beta = min(theta_i, theta_o), A = 1 - sigma^2 / (2 (sigma^2 + 0.33)), B = 0.45 sigma^2 / (sigma^2 + 0.09).
 #[derive(Clone, Debug, PartialEq)]
-pub struct OrenNayar {
-    pub reflectance: Rgb,
-    pub sigma_degrees: f64,
-    a: f64,
-    b: f64,
+pub struct OrenNayar<P = f64> {
+    pub reflectance: Rgb<P>,
+    pub sigma_degrees: P,
+    a: P,
+    b: P,
 }
 
-impl OrenNayar {
-    pub fn new(reflectance: Rgb, sigma_degrees: f64) -> OrenNayar {
-        let s2 = sigma_degrees.to_radians().powi(2);
-        let a = 1.0 - s2 / (2.0 * (s2 + 0.33));
-        let b = 0.45 * s2 / (s2 + 0.09);
+impl<P: Scalar> OrenNayar<P> {
+    pub fn new(reflectance: Rgb<P>, sigma_degrees: P) -> OrenNayar<P> {
+        let s2 = (sigma_degrees * P::c(std::f64::consts::PI / 180.0)).sqr();
+        let a = P::one() - s2 / (P::c(2.0) * (s2 + P::c(0.33)));
+        let b = P::c(0.45) * s2 / (s2 + P::c(0.09));
         OrenNayar { reflectance, sigma_degrees, a, b }
     }
 }
 
-impl Model for OrenNayar {
+impl<P: Scalar> Model for OrenNayar<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION
     }
@@ -54,8 +54,11 @@ impl Model for OrenNayar {
         let i_higher = wi.z.gt(wo.z);
         let sin_alpha = T::select(i_higher, sin_o, sin_i);
         let tan_beta = T::select(i_higher, sin_i / wi.z, sin_o / wo.z);
-        let s = T::c(self.b) * max_cos * sin_alpha * tan_beta + T::c(self.a);
-        C3::c(self.reflectance * FRAC_1_PI).scale(s).keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero())).finite_or_zero()
+        let s = T::lift(self.b) * max_cos * sin_alpha * tan_beta + T::lift(self.a);
+        C3::c(self.reflectance.map_p(|r| r * P::c(FRAC_1_PI)))
+            .scale(s)
+            .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
+            .finite_or_zero()
     }
 
     #[inline(always)]
@@ -83,7 +86,7 @@ pub struct OrenNayarDesc {
 }
 
 impl Description for OrenNayarDesc {
-    type Model = OrenNayar;
+    type Model<P: Scalar> = OrenNayar<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "oren-nayar",
         summary: "Oren-Nayar 1994 rough diffuse (A, B approximation)",
@@ -91,8 +94,9 @@ impl Description for OrenNayarDesc {
         example: r#"{"type":"oren-nayar","reflectance":0.8,"sigma":20}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<OrenNayar, DescError> {
-        let sigma = SIGMA.check(&join(path, "sigma"), self.sigma)?;
-        Ok(OrenNayar::new(REFLECTANCE.check_color(&join(path, "reflectance"), &self.reflectance)?, sigma))
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<OrenNayar<P>, DescError> {
+        let (ps, pr) = (join(path, "sigma"), join(path, "reflectance"));
+        let sigma = seeds.num(&ps, SIGMA.check(&ps, self.sigma)?);
+        Ok(OrenNayar::new(seeds.color(&pr, REFLECTANCE.check_color(&pr, &self.reflectance)?), sigma))
     }
 }

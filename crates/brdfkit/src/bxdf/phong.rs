@@ -11,8 +11,8 @@
 //! picked in proportion to their estimated albedos.
 
 use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
-use crate::catalog::{Description, Kind, ModelInfo, Param, exponent, nonneg_color};
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::catalog::{Description, Kind, ModelInfo, Param, Seeds, exponent, nonneg_color};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{Color, DescError, join};
 use crate::math::{FRAC_1_PI, INV_2PI, PI};
 use crate::sampling::{cosine_power, cosine_power_density};
@@ -23,26 +23,28 @@ use std::path::Path;
 /// Phong 1975, "Illumination for computer generated pictures", read as a BRDF:
 /// f = kd/pi + ks max(0, r.wo)^n, with r the mirror of wi about the normal.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Phong {
-    pub diffuse: Rgb,
-    pub specular: Rgb,
-    pub exponent: f64,
+pub struct Phong<P = f64> {
+    pub diffuse: Rgb<P>,
+    pub specular: Rgb<P>,
+    pub exponent: P,
     pub normalized: bool,
     pub ambient: Rgb,
 }
 
-impl Phong {
+impl<P: Scalar> Phong<P> {
     /// Scale of the specular lobe: (n + 2)/(2 pi) when normalized, else 1.
-    pub fn specular_scale(&self) -> f64 {
-        if self.normalized { (self.exponent + 2.0) * INV_2PI } else { 1.0 }
+    pub fn specular_scale(&self) -> P {
+        if self.normalized { (self.exponent + P::c(2.0)) * P::c(INV_2PI) } else { P::one() }
     }
 }
 
-impl TwoLobes for Phong {
-    fn diffuse_probability(&self) -> f64 {
+impl<P: Scalar> TwoLobes for Phong<P> {
+    type P = P;
+    fn diffuse_probability(&self) -> P {
         // The cos-weighted integral of the specular lobe at normal incidence is 2 pi / (n + 2)
         // times its scale.
-        let s = self.specular.luminance().max(0.0) * self.specular_scale() * 2.0 * PI / (self.exponent + 2.0);
+        let lum = self.specular.luminance_p().max(P::zero());
+        let s = lum * self.specular_scale() * P::c(2.0) * P::c(PI) / (self.exponent + P::c(2.0));
         diffuse_share(self.diffuse, s)
     }
     #[inline(always)]
@@ -53,9 +55,9 @@ impl TwoLobes for Phong {
 
 /// The probability of picking a diffuse lobe of albedo `diffuse` against a glossy lobe of
 /// estimated albedo `glossy` (their luminances; 1 when both vanish).
-pub(crate) fn diffuse_share(diffuse: Rgb, glossy: f64) -> f64 {
-    let d = diffuse.luminance().max(0.0);
-    if d + glossy > 0.0 { d / (d + glossy) } else { 1.0 }
+pub(crate) fn diffuse_share<P: Scalar>(diffuse: Rgb<P>, glossy: P) -> P {
+    let d = diffuse.luminance_p().max(P::zero());
+    if (d + glossy).value() > 0.0 { d / (d + glossy) } else { P::one() }
 }
 
 /// The mirror of `w` about the normal.
@@ -64,7 +66,7 @@ fn mirror_z<T: Real>(w: V3<T>) -> V3<T> {
     V3::new(-w.x, -w.y, w.z)
 }
 
-impl Model for Phong {
+impl<P: Scalar> Model for Phong<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
@@ -72,9 +74,9 @@ impl Model for Phong {
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
         let c = mirror_z(wi).dot(wo);
-        let spec = c.min(T::one()).max(T::zero()).powf(T::c(self.exponent)).keep(c.gt(T::zero()))
-            * T::c(self.specular_scale());
-        (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
+        let spec = c.min(T::one()).max(T::zero()).powf(T::lift(self.exponent)).keep(c.gt(T::zero()))
+            * T::lift(self.specular_scale());
+        (C3::c(self.diffuse.map_p(|d| d * P::c(FRAC_1_PI))) + C3::splat(spec).tint(self.specular))
             .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
             .finite_or_zero()
     }
@@ -123,18 +125,21 @@ pub struct PhongDesc {
 }
 
 /// The validated fields of a Phong-like description: (kd, ks, n, normalized, ka).
-pub(crate) fn phong_fields(d: &PhongDesc, path: &str) -> Result<(Rgb, Rgb, f64, bool, Rgb), DescError> {
+pub(crate) type PhongFields<P> = (Rgb<P>, Rgb<P>, P, bool, Rgb);
+
+pub(crate) fn phong_fields<P: Scalar>(d: &PhongDesc, path: &str, seeds: &Seeds) -> Result<PhongFields<P>, DescError> {
+    let (pd, ps, pe) = (join(path, "diffuse"), join(path, "specular"), join(path, "exponent"));
     Ok((
-        DIFFUSE.check_color(&join(path, "diffuse"), &d.diffuse)?,
-        SPECULAR.check_color(&join(path, "specular"), &d.specular)?,
-        EXPONENT.check(&join(path, "exponent"), d.exponent)?,
+        seeds.color(&pd, DIFFUSE.check_color(&pd, &d.diffuse)?),
+        seeds.color(&ps, SPECULAR.check_color(&ps, &d.specular)?),
+        seeds.num(&pe, EXPONENT.check(&pe, d.exponent)?),
         d.normalized,
         AMBIENT.check_color(&join(path, "ambient"), &d.ambient)?,
     ))
 }
 
 impl Description for PhongDesc {
-    type Model = Phong;
+    type Model<P: Scalar> = Phong<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "phong",
         summary: "Phong 1975 as a BRDF: kd/pi + ks (r.v)^n, r the mirror of wi",
@@ -148,8 +153,8 @@ impl Description for PhongDesc {
         example: r#"{"type":"phong","diffuse":[0.5,0.2,0.1],"specular":0.3,"exponent":40,"normalized":true}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Phong, DescError> {
-        let (diffuse, specular, exponent, normalized, ambient) = phong_fields(self, path)?;
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<Phong<P>, DescError> {
+        let (diffuse, specular, exponent, normalized, ambient) = phong_fields(self, path, seeds)?;
         Ok(Phong { diffuse, specular, exponent, normalized, ambient })
     }
 }

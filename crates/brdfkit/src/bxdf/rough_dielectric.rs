@@ -11,9 +11,9 @@
 use super::specular_transmission::ETA;
 use super::torrance_sparrow::{MASKING, masking_of};
 use super::{BxdfFlags, Dielectric, Masking, MaskingDesc, Model, Reciprocity, Sampled, TransportMode};
-use crate::catalog::{Description, ModelInfo, Param};
+use crate::catalog::{Description, ModelInfo, Param, Seeds};
 use crate::fresnel::fresnel_dielectric;
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{DescError, Eta, err, join};
 use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
 use serde::{Deserialize, Serialize};
@@ -24,9 +24,9 @@ use std::path::Path;
 /// (1 - F) D G |wi.wm| |wo.wm| / (|cos_i cos_o| (wi.wm + wo.wm / eta_rel)^2), divided by eta_rel^2
 /// in radiance mode, with wm the generalised half vector wo + eta_rel wi.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RoughDielectric {
-    pub eta: f64,
-    pub distribution: MicrofacetDistribution,
+pub struct RoughDielectric<P = f64> {
+    pub eta: P,
+    pub distribution: MicrofacetDistribution<P>,
     pub masking: Masking,
 }
 
@@ -51,7 +51,7 @@ struct Half<T: Real> {
     valid: T::Mask,
 }
 
-impl RoughDielectric {
+impl<P: Scalar> RoughDielectric<P> {
     /// G(wo, wi) / (4 |cos_o cos_i|): the masking of both directions (either side), over the
     /// cosines the model divides by.
     #[inline(always)]
@@ -64,12 +64,12 @@ impl RoughDielectric {
         let (co, ci) = (wo.z, wi.z);
         let reflect = (co * ci).gt(T::zero());
         let outside = co.gt(T::zero());
-        let etap = T::select(reflect, T::one(), T::select(outside, T::c(self.eta), T::c(1.0 / self.eta)));
+        let etap = T::select(reflect, T::one(), T::select(outside, T::lift(self.eta), T::lift(self.eta.recip())));
         // Canonical order: a the direction of larger z (outside for refraction), b the other; for
         // refraction h = a + eta b is wo + eta_rel wi scaled by 1 or eta.
         let first = co.ge(ci);
         let (a, b) = (V3::select(first, wo, wi), V3::select(first, wi, wo));
-        let h = b * T::select(reflect, T::one(), T::c(self.eta)) + a;
+        let h = b * T::select(reflect, T::one(), T::lift(self.eta)) + a;
         let len2 = h.length_squared();
         let wm = h * len2.sqrt().recip();
         let wm = V3::select(wm.z.lt(T::zero()), -wm, wm);
@@ -80,13 +80,13 @@ impl RoughDielectric {
     }
 
     fn smooth(&self) -> Dielectric {
-        Dielectric { eta: self.eta }
+        Dielectric { eta: self.eta.value() }
     }
 }
 
-impl Model for RoughDielectric {
+impl<P: Scalar> Model for RoughDielectric<P> {
     fn flags(&self) -> BxdfFlags {
-        if self.eta == 1.0 {
+        if self.eta.value() == 1.0 {
             BxdfFlags::SPECULAR_TRANSMISSION
         } else {
             BxdfFlags::GLOSSY_REFLECTION | BxdfFlags::GLOSSY_TRANSMISSION
@@ -95,7 +95,7 @@ impl Model for RoughDielectric {
 
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
-        if self.eta == 1.0 {
+        if self.eta.value() == 1.0 {
             return C3::zero();
         }
         let Half { wm, a, b, len2, cos_a, reflect, valid, .. } = self.half_vector(wo, wi);
@@ -110,8 +110,8 @@ impl Model for RoughDielectric {
         // (wi.wm + wo.wm / eta_rel)^2 = len2 / eta^2 with wo outside and len2 with wo inside, and
         // radiance carries 1 / eta_rel^2: the two orders differ by eta^2 alone.
         let scale = match mode {
-            TransportMode::Radiance => T::select(outside, T::one(), T::c(self.eta * self.eta)),
-            TransportMode::Importance => T::select(outside, T::c(self.eta * self.eta), T::one()),
+            TransportMode::Radiance => T::select(outside, T::one(), T::lift(self.eta * self.eta)),
+            TransportMode::Importance => T::select(outside, T::lift(self.eta * self.eta), T::one()),
         };
         let ft = d * ft * g4 * T::c(4.0) * (im * om).abs() / len2 * scale;
         C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
@@ -119,7 +119,7 @@ impl Model for RoughDielectric {
 
     #[inline(always)]
     fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
-        if self.eta == 1.0 {
+        if self.eta.value() == 1.0 {
             return self.smooth().sample(wo, uc, u, mode);
         }
         let wm = self.distribution.sample_wh(wo, u);
@@ -133,7 +133,7 @@ impl Model for RoughDielectric {
         // Refraction: the facet normal on wo's side, eta_rel = eta on wi's side / on wo's side.
         let front = om.gt(T::zero());
         let n = V3::select(front, wm, -wm);
-        let etap = T::select(front, T::c(self.eta), T::c(1.0 / self.eta));
+        let etap = T::select(front, T::lift(self.eta), T::lift(self.eta.recip()));
         let (wt, ok) = wo.refract(n, etap);
         let it = wt.dot(wm);
         let pt = pdf_wm * it.abs() / (om / etap + it).sqr() * t;
@@ -155,7 +155,7 @@ impl Model for RoughDielectric {
 
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
-        if self.eta == 1.0 {
+        if self.eta.value() == 1.0 {
             return T::zero();
         }
         let Half { wm, etap, reflect, valid, .. } = self.half_vector(wo, wi);
@@ -168,7 +168,7 @@ impl Model for RoughDielectric {
     }
 
     fn reciprocity(&self) -> Reciprocity {
-        Reciprocity::Interface { eta: self.eta }
+        Reciprocity::Interface { eta: self.eta.value() }
     }
 }
 
@@ -183,7 +183,7 @@ pub struct RoughDielectricDesc {
 }
 
 impl Description for RoughDielectricDesc {
-    type Model = RoughDielectric;
+    type Model<P: Scalar> = RoughDielectric<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "rough-dielectric",
         summary: "Walter et al. 2007 microfacet reflection and refraction",
@@ -195,9 +195,14 @@ impl Description for RoughDielectricDesc {
         example: r#"{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.2}}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<RoughDielectric, DescError> {
+    fn build<P: Scalar>(
+        &self,
+        path: &str,
+        _base: Option<&Path>,
+        seeds: &Seeds,
+    ) -> Result<RoughDielectric<P>, DescError> {
         let dpath = join(path, "distribution");
-        let d = self.distribution.build(&dpath)?;
+        let d = self.distribution.build(&dpath, seeds)?;
         if !d.has_smith() {
             return Err(err(&join(&dpath, "type"), "rough-dielectric needs a beckmann or ggx distribution"));
         }
@@ -205,6 +210,7 @@ impl Description for RoughDielectricDesc {
         if m == Masking::VGroove {
             return Err(err(&join(path, "masking"), "rough-dielectric needs smith or smith-correlated masking"));
         }
-        Ok(RoughDielectric { eta: self.eta.resolve(&join(path, "eta"))?, distribution: d, masking: m })
+        let pe = join(path, "eta");
+        Ok(RoughDielectric { eta: seeds.num(&pe, self.eta.resolve(&pe)?), distribution: d, masking: m })
     }
 }

@@ -6,9 +6,10 @@
 
 use super::torrance_sparrow::{is_one, one};
 use super::{BxdfFlags, Model, Sampled, TransportMode};
-use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
+use crate::catalog::{Description, ModelInfo, Param, Seeds, nonneg_color};
 use crate::fresnel::{FRESNEL, Fresnel, FresnelDesc, NoFresnelDesc};
 use crate::geometry::Vec3;
+use crate::lanes::Scalar;
 use crate::lanes::{C3, Mask, Real, V3};
 use crate::material::{Color, DescError, join};
 use crate::spectrum::Rgb;
@@ -69,7 +70,7 @@ pub struct SpecularReflectionDesc {
 }
 
 impl Description for SpecularReflectionDesc {
-    type Model = SpecularReflection;
+    type Model<P: Scalar> = SpecularReflection;
     const INFO: ModelInfo = ModelInfo {
         name: "specular-reflection",
         summary: "perfect mirror, Fresnel-modulated (delta lobe)",
@@ -77,10 +78,15 @@ impl Description for SpecularReflectionDesc {
         example: r#"{"type":"specular-reflection","fresnel":{"type":"conductor","material":"Ag"}}"#,
     };
 
-    fn build(&self, path: &str, base: Option<&Path>) -> Result<SpecularReflection, DescError> {
+    fn build<P: Scalar>(
+        &self,
+        path: &str,
+        base: Option<&Path>,
+        _seeds: &Seeds,
+    ) -> Result<SpecularReflection, DescError> {
         Ok(SpecularReflection {
             reflectance: REFLECTANCE.check_color(&join(path, "reflectance"), &self.reflectance)?,
-            fresnel: self.fresnel.build(&join(path, "fresnel"), base)?,
+            fresnel: self.fresnel.build::<f64>(&join(path, "fresnel"), base, &Seeds::NONE)?,
         })
     }
 }

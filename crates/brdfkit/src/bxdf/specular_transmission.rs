@@ -7,9 +7,10 @@
 
 use super::torrance_sparrow::{is_one, one};
 use super::{BxdfFlags, Model, Reciprocity, Sampled, TransportMode};
-use crate::catalog::{Description, ModelInfo, Param, eta, nonneg_color};
+use crate::catalog::{Description, ModelInfo, Param, Seeds, eta, nonneg_color};
 use crate::fresnel::fr_dielectric;
 use crate::geometry::Vec3;
+use crate::lanes::Scalar;
 use crate::lanes::{C3, Mask, Real, V3};
 use crate::material::{Color, DescError, Eta, join};
 use crate::spectrum::Rgb;
@@ -91,7 +92,7 @@ pub struct SpecularTransmissionDesc {
 }
 
 impl Description for SpecularTransmissionDesc {
-    type Model = SpecularTransmission;
+    type Model<P: Scalar> = SpecularTransmission;
     const INFO: ModelInfo = ModelInfo {
         name: "specular-transmission",
         summary: "perfect refraction by Snell's law, weighted by T (1 - F) (delta lobe)",
@@ -99,7 +100,12 @@ impl Description for SpecularTransmissionDesc {
         example: r#"{"type":"specular-transmission","eta":"glass"}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<SpecularTransmission, DescError> {
+    fn build<P: Scalar>(
+        &self,
+        path: &str,
+        _base: Option<&Path>,
+        _seeds: &Seeds,
+    ) -> Result<SpecularTransmission, DescError> {
         Ok(SpecularTransmission {
             transmittance: TRANSMITTANCE.check_color(&join(path, "transmittance"), &self.transmittance)?,
             eta: self.eta.resolve(&join(path, "eta"))?,

@@ -12,9 +12,9 @@
 //! with pdf(wi) = pdf(wh) / (4 wo.wh).
 
 use super::{BxdfFlags, Model, Sampled, TransportMode};
-use crate::catalog::{Description, Kind, ModelInfo, Param};
+use crate::catalog::{Description, Kind, ModelInfo, Param, Seeds};
 use crate::fresnel::{FRESNEL, Fresnel, FresnelDesc};
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{Color, DescError, err, join};
 use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
 use crate::spectrum::Rgb;
@@ -39,7 +39,7 @@ impl Masking {
     /// (`MicrofacetDistribution::cos_one_plus_lambda`): separable, 1 / (4 A(wo) A(wi));
     /// height-correlated, 1 / (4 (A(wo) |cos_i| + A(wi) |cos_o| - |cos_o cos_i|)).
     #[inline(always)]
-    pub fn g_over_4cos<T: Real>(self, d: &MicrofacetDistribution, wo: V3<T>, wi: V3<T>, h: V3<T>) -> T {
+    pub fn g_over_4cos<P: Scalar, T: Real>(self, d: &MicrofacetDistribution<P>, wo: V3<T>, wi: V3<T>, h: V3<T>) -> T {
         let (co, ci) = (wo.z.abs(), wi.z.abs());
         let v = match self {
             Masking::VGroove => {
@@ -58,7 +58,7 @@ impl Masking {
 
     /// G(wo, wi) itself.
     #[inline(always)]
-    pub fn g<T: Real>(self, d: &MicrofacetDistribution, wo: V3<T>, wi: V3<T>, h: V3<T>) -> T {
+    pub fn g<P: Scalar, T: Real>(self, d: &MicrofacetDistribution<P>, wo: V3<T>, wi: V3<T>, h: V3<T>) -> T {
         (self.g_over_4cos(d, wo, wi, h) * T::c(4.0) * wo.z.abs() * wi.z.abs()).finite_or_zero()
     }
 
@@ -74,14 +74,14 @@ impl Masking {
 /// Torrance & Sparrow 1967, "Theory for off-specular reflection from roughened surfaces", in
 /// Cook & Torrance's form: f = R D(wh) G(wo, wi) F(wo.wh) / (4 cos theta_o cos theta_i).
 #[derive(Clone, Debug, PartialEq)]
-pub struct TorranceSparrow {
-    pub reflectance: Rgb,
-    pub distribution: MicrofacetDistribution,
-    pub fresnel: Fresnel,
+pub struct TorranceSparrow<P = f64> {
+    pub reflectance: Rgb<P>,
+    pub distribution: MicrofacetDistribution<P>,
+    pub fresnel: Fresnel<P>,
     pub masking: Masking,
 }
 
-impl TorranceSparrow {
+impl<P: Scalar> TorranceSparrow<P> {
     /// Cosine-free value for the half vector `h` (not necessarily normalised) whose squared
     /// cosine with wo is `cos2`, for pairs above the surface.
     #[inline(always)]
@@ -91,7 +91,7 @@ impl TorranceSparrow {
     }
 }
 
-impl Model for TorranceSparrow {
+impl<P: Scalar> Model for TorranceSparrow<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::GLOSSY_REFLECTION
     }
@@ -144,7 +144,11 @@ pub enum MaskingDesc {
 }
 
 /// The masking a description asks for (or the distribution's default), checked against it.
-pub(crate) fn masking_of(path: &str, m: Option<MaskingDesc>, d: &MicrofacetDistribution) -> Result<Masking, DescError> {
+pub(crate) fn masking_of<P: Scalar>(
+    path: &str,
+    m: Option<MaskingDesc>,
+    d: &MicrofacetDistribution<P>,
+) -> Result<Masking, DescError> {
     let m = m.unwrap_or(if d.has_smith() { MaskingDesc::Smith } else { MaskingDesc::VGroove });
     match m {
         MaskingDesc::VGroove => Ok(Masking::VGroove),
@@ -186,7 +190,7 @@ pub struct MicrofacetDesc {
 }
 
 impl Description for MicrofacetDesc {
-    type Model = TorranceSparrow;
+    type Model<P: Scalar> = TorranceSparrow<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "microfacet",
         summary: "Torrance-Sparrow: R D G F / (4 cos_o cos_i) over any distribution",
@@ -194,13 +198,19 @@ impl Description for MicrofacetDesc {
         example: r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":0.2},"fresnel":{"type":"conductor","material":"Au"}}"#,
     };
 
-    fn build(&self, path: &str, base: Option<&Path>) -> Result<TorranceSparrow, DescError> {
-        let d = self.distribution.build(&join(path, "distribution"))?;
+    fn build<P: Scalar>(
+        &self,
+        path: &str,
+        base: Option<&Path>,
+        seeds: &Seeds,
+    ) -> Result<TorranceSparrow<P>, DescError> {
+        let d = self.distribution.build(&join(path, "distribution"), seeds)?;
+        let pr = join(path, "reflectance");
         Ok(TorranceSparrow {
-            reflectance: REFLECTANCE.check_color(&join(path, "reflectance"), &self.reflectance)?,
+            reflectance: seeds.color(&pr, REFLECTANCE.check_color(&pr, &self.reflectance)?),
             masking: masking_of(path, self.masking, &d)?,
             distribution: d,
-            fresnel: self.fresnel.build(&join(path, "fresnel"), base)?,
+            fresnel: self.fresnel.build(&join(path, "fresnel"), base, seeds)?,
         })
     }
 }

@@ -12,8 +12,8 @@
 
 use super::phong::diffuse_share;
 use super::{BxdfFlags, Model, Sampled, TransportMode, TwoLobes, diffuse_or_glossy, two_lobe_density};
-use crate::catalog::{Description, ModelInfo, Param, nonneg_color};
-use crate::lanes::{C3, Real, V3};
+use crate::catalog::{Description, ModelInfo, Param, Seeds, nonneg_color};
+use crate::lanes::{C3, Real, Scalar, V3};
 use crate::material::{Color, DescError, join};
 use crate::math::{FRAC_1_PI, INV_4PI, PI};
 use crate::microfacet::{ALPHA, ALPHA_X, ALPHA_Y, alpha_pair};
@@ -24,39 +24,40 @@ use std::path::Path;
 /// Ward 1992, "Measuring and modeling anisotropic reflection": f = rho_d/pi + rho_s
 /// exp(-tan^2 theta_h (cos^2 phi_h/ax^2 + sin^2 phi_h/ay^2)) / (4 pi ax ay sqrt(cos theta_i cos theta_o)).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Ward {
-    pub diffuse: Rgb,
-    pub specular: Rgb,
-    pub alpha_x: f64,
-    pub alpha_y: f64,
+pub struct Ward<P = f64> {
+    pub diffuse: Rgb<P>,
+    pub specular: Rgb<P>,
+    pub alpha_x: P,
+    pub alpha_y: P,
 }
 
-impl Ward {
+impl<P: Scalar> Ward<P> {
     /// tan^2 theta_h (cos^2 phi_h/ax^2 + sin^2 phi_h/ay^2) of a unit half vector.
     #[inline(always)]
     fn exponent<T: Real>(&self, h: V3<T>) -> T {
-        ((h.x * T::c(1.0 / self.alpha_x)).sqr() + (h.y * T::c(1.0 / self.alpha_y)).sqr()) / (h.z * h.z)
+        ((h.x * T::lift(self.alpha_x.recip())).sqr() + (h.y * T::lift(self.alpha_y.recip())).sqr()) / (h.z * h.z)
     }
 
     /// Density of the sampled half vectors.
     #[inline(always)]
     fn pdf_h<T: Real>(&self, h: V3<T>) -> T {
-        ((-self.exponent(h)).exp() / (h.z * h.z * h.z) * T::c(1.0 / (PI * self.alpha_x * self.alpha_y)))
+        ((-self.exponent(h)).exp() / (h.z * h.z * h.z) * T::lift((P::c(PI) * self.alpha_x * self.alpha_y).recip()))
             .keep(h.z.gt(T::zero()))
             .finite_or_zero()
     }
 }
 
-impl TwoLobes for Ward {
-    fn diffuse_probability(&self) -> f64 {
-        diffuse_share(self.diffuse, self.specular.luminance().max(0.0))
+impl<P: Scalar> TwoLobes for Ward<P> {
+    type P = P;
+    fn diffuse_probability(&self) -> P {
+        diffuse_share(self.diffuse, self.specular.luminance_p().max(P::zero()))
     }
     #[inline(always)]
     fn sample_glossy<T: Real>(&self, wo: V3<T>, u: [T; 2]) -> (V3<T>, T::Mask) {
         let (sx, cx) = (u[1] * T::c(2.0 * PI)).sin_cos();
-        let phi = (sx * T::c(self.alpha_y)).atan2(cx * T::c(self.alpha_x));
+        let phi = (sx * T::lift(self.alpha_y)).atan2(cx * T::lift(self.alpha_x));
         let (sp, cp) = phi.sin_cos();
-        let g = (cp * T::c(1.0 / self.alpha_x)).sqr() + (sp * T::c(1.0 / self.alpha_y)).sqr();
+        let g = (cp * T::lift(self.alpha_x.recip())).sqr() + (sp * T::lift(self.alpha_y.recip())).sqr();
         let tan2 = -(T::one() - u[0]).ln() / g;
         let cos_t = (T::one() + tan2).sqrt().recip();
         let sin_t = (tan2 / (T::one() + tan2)).sqrt();
@@ -65,7 +66,7 @@ impl TwoLobes for Ward {
     }
 }
 
-impl Model for Ward {
+impl<P: Scalar> Model for Ward<P> {
     fn flags(&self) -> BxdfFlags {
         BxdfFlags::DIFFUSE_REFLECTION | BxdfFlags::GLOSSY
     }
@@ -73,10 +74,11 @@ impl Model for Ward {
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
         let h = (wo + wi).normalize_or(V3::c(0.0, 0.0, 0.0));
-        let spec = ((-self.exponent(h)).exp() / (wi.z * wo.z).sqrt() * T::c(INV_4PI / (self.alpha_x * self.alpha_y)))
-            .keep(h.z.gt(T::zero()))
-            .finite_or_zero();
-        (C3::c(self.diffuse * FRAC_1_PI) + C3::splat(spec).tint(self.specular))
+        let spec = ((-self.exponent(h)).exp() / (wi.z * wo.z).sqrt()
+            * T::lift(P::c(INV_4PI) / (self.alpha_x * self.alpha_y)))
+        .keep(h.z.gt(T::zero()))
+        .finite_or_zero();
+        (C3::c(self.diffuse.map_p(|d| d * P::c(FRAC_1_PI))) + C3::splat(spec).tint(self.specular))
             .keep(wo.z.gt(T::zero()) & wi.z.gt(T::zero()))
             .finite_or_zero()
     }
@@ -116,7 +118,7 @@ pub struct WardDesc {
 }
 
 impl Description for WardDesc {
-    type Model = Ward;
+    type Model<P: Scalar> = Ward<P>;
     const INFO: ModelInfo = ModelInfo {
         name: "ward",
         summary: "Ward 1992 anisotropic Gaussian",
@@ -124,11 +126,12 @@ impl Description for WardDesc {
         example: r#"{"type":"ward","diffuse":0.1,"specular":0.2,"alpha_x":0.05,"alpha_y":0.3}"#,
     };
 
-    fn build(&self, path: &str, _base: Option<&Path>) -> Result<Ward, DescError> {
-        let (alpha_x, alpha_y) = alpha_pair(path, self.alpha, self.alpha_x, self.alpha_y)?;
+    fn build<P: Scalar>(&self, path: &str, _base: Option<&Path>, seeds: &Seeds) -> Result<Ward<P>, DescError> {
+        let (alpha_x, alpha_y) = alpha_pair(path, self.alpha, self.alpha_x, self.alpha_y, seeds)?;
+        let (pd, ps) = (join(path, "diffuse"), join(path, "specular"));
         Ok(Ward {
-            diffuse: DIFFUSE.check_color(&join(path, "diffuse"), &self.diffuse)?,
-            specular: SPECULAR.check_color(&join(path, "specular"), &self.specular)?,
+            diffuse: seeds.color(&pd, DIFFUSE.check_color(&pd, &self.diffuse)?),
+            specular: seeds.color(&ps, SPECULAR.check_color(&ps, &self.specular)?),
             alpha_x,
             alpha_y,
         })

@@ -2,7 +2,8 @@
 //! `{"type":"dielectric","eta":1.5}`, `{"type":"schlick","r0":0.04}`, `{"type":"none"}`.
 
 use super::{Fresnel, approx_k, conductor_preset};
-use crate::catalog::{Kind, Param};
+use crate::catalog::{Kind, Param, Seeds};
+use crate::lanes::Scalar;
 use crate::material::{Color, DescError, Eta, SpectralColor, err, join, tagged_enum_deserialize};
 use crate::spectrum::Rgb;
 use serde::{Deserialize, Serialize};
@@ -76,13 +77,18 @@ pub struct SchlickDesc {
 pub struct NoFresnelDesc {}
 
 impl FresnelDesc {
-    pub fn build(&self, path: &str, base: Option<&Path>) -> Result<Fresnel, DescError> {
+    /// The Fresnel term, the fields `seeds` names as variables of `P`.
+    pub fn build<P: Scalar>(&self, path: &str, base: Option<&Path>, seeds: &Seeds) -> Result<Fresnel<P>, DescError> {
         Ok(match self {
             FresnelDesc::None(_) => Fresnel::None,
             FresnelDesc::Dielectric(DielectricFresnelDesc { eta }) => {
-                Fresnel::Dielectric { eta: eta.resolve(&join(path, "eta"))? }
+                let p = join(path, "eta");
+                Fresnel::Dielectric { eta: seeds.num(&p, eta.resolve(&p)?) }
             }
-            FresnelDesc::Schlick(SchlickDesc { r0 }) => Fresnel::Schlick { r0: R0.check_color(&join(path, "r0"), r0)? },
+            FresnelDesc::Schlick(SchlickDesc { r0 }) => {
+                let p = join(path, "r0");
+                Fresnel::Schlick { r0: seeds.color(&p, R0.check_color(&p, r0)?) }
+            }
             FresnelDesc::Conductor(ConductorDesc { eta, k, material, reflectance }) => {
                 let (eta, k) = match (eta, k, material, reflectance) {
                     (Some(e), Some(k), None, None) => {
@@ -109,8 +115,9 @@ impl FresnelDesc {
                     }
                     _ => return Err(err(path, "give one of: `eta` and `k`; `material`; `reflectance`")),
                 };
-                let eta = ETA.check_color(&join(path, "eta"), &Color(eta))?;
-                let k = K.check_color(&join(path, "k"), &Color(k))?;
+                let (pe, pk) = (join(path, "eta"), join(path, "k"));
+                let eta = seeds.color(&pe, ETA.check_color(&pe, &Color(eta))?);
+                let k = seeds.color(&pk, K.check_color(&pk, &Color(k))?);
                 Fresnel::Conductor { eta, k }
             }
         })

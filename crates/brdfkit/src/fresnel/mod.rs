@@ -6,17 +6,17 @@ pub use desc::{
     ConductorDesc, DielectricFresnelDesc, FRESNEL, FRESNEL_FIELDS, FresnelDesc, NoFresnelDesc, SchlickDesc,
 };
 
-use crate::lanes::{C3, Real};
+use crate::lanes::{C3, Real, Scalar};
 use crate::math::sqr;
 use crate::spectrum::Rgb;
 
 /// The cosines of a dielectric crossing: |cos_i|, the relative index eta_t / eta_i on the side
 /// `cos_i` arrives from, cos_t by Snell's law, and the total-internal-reflection lanes.
 #[inline(always)]
-fn dielectric_cosines<T: Real>(cos_i: T, eta: f64) -> (T, T, T, T::Mask) {
+fn dielectric_cosines<P: Scalar, T: Real>(cos_i: T, eta: P) -> (T, T, T, T::Mask) {
     let cos_i = cos_i.clamp(-T::one(), T::one());
     let inside = cos_i.lt(T::zero());
-    let eta = T::select(inside, T::c(1.0 / eta), T::c(eta));
+    let eta = T::select(inside, T::lift(eta.recip()), T::lift(eta));
     let cos_i = cos_i.abs();
     let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
     let tir = sin2_t.ge(T::one());
@@ -31,7 +31,7 @@ fn dielectric_cosines<T: Real>(cos_i: T, eta: f64) -> (T, T, T, T::Mask) {
 /// `eta` = eta_inside / eta_outside. A negative `cos_i` means the light arrives from inside, and
 /// the relative index is inverted. Total internal reflection gives 1.
 #[inline(always)]
-pub fn fr_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
+pub fn fr_dielectric<P: Scalar, T: Real>(cos_i: T, eta: P) -> T {
     fresnel_dielectric(cos_i, eta).0
 }
 
@@ -41,13 +41,13 @@ pub fn fr_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
 /// the edge of total internal reflection), which 1 - F in f32 is not. Same arguments as
 /// `fr_dielectric`; total internal reflection gives 0.
 #[inline(always)]
-pub fn ft_dielectric<T: Real>(cos_i: T, eta: f64) -> T {
+pub fn ft_dielectric<P: Scalar, T: Real>(cos_i: T, eta: P) -> T {
     fresnel_dielectric(cos_i, eta).1
 }
 
 /// (`fr_dielectric`, `ft_dielectric`) from one set of cosines, for a model that needs both.
 #[inline(always)]
-pub fn fresnel_dielectric<T: Real>(cos_i: T, eta: f64) -> (T, T) {
+pub fn fresnel_dielectric<P: Scalar, T: Real>(cos_i: T, eta: P) -> (T, T) {
     let (cos_i, eta, cos_t, tir) = dielectric_cosines(cos_i, eta);
     let (parl, perp) = (eta * cos_i + cos_t, cos_i + eta * cos_t);
     let r_parl = (eta * cos_i - cos_t) / parl;
@@ -118,7 +118,7 @@ pub fn fr_complex(cos_i: f64, eta: f64, k: f64) -> f64 {
 
 /// Conductor reflectance per RGB channel.
 #[inline(always)]
-pub fn fr_conductor<T: Real>(cos_i: T, eta: Rgb, k: Rgb) -> C3<T> {
+pub fn fr_conductor<P: Scalar, T: Real>(cos_i: T, eta: Rgb<P>, k: Rgb<P>) -> C3<T> {
     C3([
         fr_conductor_real(cos_i, eta[0], k[0]),
         fr_conductor_real(cos_i, eta[1], k[1]),
@@ -134,17 +134,17 @@ pub fn fr_conductor<T: Real>(cos_i: T, eta: Rgb, k: Rgb) -> C3<T> {
 /// F = (Rs + Rp)/2 = (p + cos^2 - 2 a cos)(cos^2 p + sin^4) / ((p + cos^2 + 2 a cos)(cos^2 p + sin^4 + 2 a cos sin^2)).
 /// `cos_i` in [0, 1].
 #[inline(always)]
-pub fn fr_conductor_real<T: Real>(cos_i: T, eta: f64, k: f64) -> T {
+pub fn fr_conductor_real<P: Scalar, T: Real>(cos_i: T, eta: P, k: P) -> T {
     let c = cos_i.clamp(T::zero(), T::one());
     fr_conductor_cos2(c * c, eta, k)
 }
 
 /// `fr_conductor_real` from the squared cosine, in [0, 1].
 #[inline(always)]
-pub fn fr_conductor_cos2<T: Real>(cos2: T, eta: f64, k: f64) -> T {
+pub fn fr_conductor_cos2<P: Scalar, T: Real>(cos2: T, eta: P, k: P) -> T {
     let sin2 = T::one() - cos2;
-    let t0 = T::c(eta * eta - k * k) - sin2;
-    let p = t0.mul_add(t0, T::c(4.0 * eta * eta * k * k)).sqrt();
+    let t0 = T::lift(eta * eta - k * k) - sin2;
+    let p = t0.mul_add(t0, T::lift(P::c(4.0) * eta * eta * k * k)).sqrt();
     // 2 a cos = 2 sqrt((p + t0) / 2 cos^2).
     let ac2 = ((p + t0) * cos2 * T::c(0.5)).safe_sqrt() * T::c(2.0);
     let t1 = p + cos2;
@@ -155,13 +155,9 @@ pub fn fr_conductor_cos2<T: Real>(cos2: T, eta: f64, k: f64) -> T {
 
 /// Schlick's approximation (Schlick 1994): R0 + (1 - R0)(1 - cos)^5.
 #[inline(always)]
-pub fn fr_schlick<T: Real>(cos_i: T, r0: Rgb) -> C3<T> {
+pub fn fr_schlick<P: Scalar, T: Real>(cos_i: T, r0: Rgb<P>) -> C3<T> {
     let m = (T::one() - cos_i.abs().clamp(T::zero(), T::one())).powi(5);
-    C3([
-        m.mul_add(T::c(1.0 - r0[0]), T::c(r0[0])),
-        m.mul_add(T::c(1.0 - r0[1]), T::c(r0[1])),
-        m.mul_add(T::c(1.0 - r0[2]), T::c(r0[2])),
-    ])
+    C3(r0.0.map(|r| m.mul_add(T::lift(P::one() - r), T::lift(r))))
 }
 
 /// Normal-incidence reflectance of a dielectric: ((eta - 1) / (eta + 1))^2.
@@ -187,20 +183,20 @@ pub fn approx_k(r: Rgb) -> Rgb {
     })
 }
 
-/// The Fresnel term of a reflecting interface.
+/// The Fresnel term of a reflecting interface, of parameters `P`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Fresnel {
+pub enum Fresnel<P = f64> {
     /// Always 1: a perfect mirror.
     None,
     /// Exact dielectric, eta = inside / outside.
-    Dielectric { eta: f64 },
+    Dielectric { eta: P },
     /// Exact conductor with complex index eta + i k per channel.
-    Conductor { eta: Rgb, k: Rgb },
+    Conductor { eta: Rgb<P>, k: Rgb<P> },
     /// Schlick's approximation with normal-incidence reflectance r0.
-    Schlick { r0: Rgb },
+    Schlick { r0: Rgb<P> },
 }
 
-impl Fresnel {
+impl<P: Scalar> Fresnel<P> {
     /// Reflectance for light arriving at cosine `cos_i` to the (micro)normal.
     #[inline(always)]
     pub fn eval<T: Real>(&self, cos_i: T) -> C3<T> {
@@ -230,6 +226,16 @@ impl Fresnel {
     /// `eval` in f64.
     pub fn eval_f64(&self, cos_i: f64) -> Rgb {
         self.eval(cos_i).into()
+    }
+
+    /// The values of the parameters, without derivatives.
+    pub fn value(&self) -> Fresnel {
+        match *self {
+            Fresnel::None => Fresnel::None,
+            Fresnel::Dielectric { eta } => Fresnel::Dielectric { eta: eta.value() },
+            Fresnel::Conductor { eta, k } => Fresnel::Conductor { eta: eta.value(), k: k.value() },
+            Fresnel::Schlick { r0 } => Fresnel::Schlick { r0: r0.value() },
+        }
     }
 }
 

@@ -16,6 +16,7 @@
 //! `f64` and single-precision polynomial approximations over the lanes (`poly`), written once
 //! over [`Lanes`].
 
+mod dual;
 #[cfg(target_arch = "aarch64")]
 mod neon;
 mod poly;
@@ -24,6 +25,7 @@ mod vec;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
+pub use dual::{DUAL_N, Dual};
 pub use vec::{C3, V3};
 
 use std::fmt::Debug;
@@ -88,6 +90,12 @@ pub trait Real:
 
     /// A constant in every lane.
     fn c(v: f64) -> Self;
+    /// A model parameter in every lane: its value as a constant, or, where `Self` is the
+    /// parameter type itself (`Dual`), the parameter with its derivatives.
+    #[inline(always)]
+    fn lift<P: Scalar>(p: P) -> Self {
+        Self::c(p.value())
+    }
     /// Lane `i` as f64.
     fn lane(self, i: usize) -> f64;
     /// A value whose lane `i` is `f(i)`.
@@ -250,6 +258,36 @@ pub trait Real:
     #[inline(always)]
     fn lerp(t: Self, a: Self, b: Self) -> Self {
         t.mul_add(b - a, a)
+    }
+}
+
+/// The number type of a model's parameters: `f64`, or [`Dual`] for the derivatives of a model
+/// with respect to its parameters (the fitter's Jacobian). Models store their parameters as `P`,
+/// derive what they need from them in `P` (so that derivatives follow), and bring them into the
+/// lanes with [`Real::lift`]; a model of `f64` parameters evaluates exactly as if it had been
+/// written over `f64` alone.
+pub trait Scalar: Real<Mask = bool, U = u32> + PartialEq {
+    /// The value, without derivatives.
+    fn value(self) -> f64;
+    /// The value `v` as an independent variable with derivative 1 in `slot` (a constant where
+    /// `slot` is `None`, and always for `f64`).
+    fn seeded(v: f64, slot: Option<usize>) -> Self;
+    /// As a dual number (a constant for `f64`).
+    fn dual(self) -> Dual;
+}
+
+impl Scalar for f64 {
+    #[inline(always)]
+    fn value(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn seeded(v: f64, _slot: Option<usize>) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn dual(self) -> Dual {
+        Dual::constant(self)
     }
 }
 

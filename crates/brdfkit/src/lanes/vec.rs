@@ -1,6 +1,6 @@
 //! Directions and colours over any number type: `V3<T>` and `C3<T>`.
 
-use super::Real;
+use super::{Real, Scalar};
 use crate::geometry::Vec3;
 use crate::spectrum::Rgb;
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
@@ -194,10 +194,10 @@ impl<T: Real> C3<T> {
     pub fn zero() -> C3<T> {
         C3([T::zero(); 3])
     }
-    /// A constant colour in every lane.
+    /// A colour of parameters (or a constant) in every lane (`Real::lift`).
     #[inline(always)]
-    pub fn c(rgb: Rgb) -> C3<T> {
-        C3([T::c(rgb.0[0]), T::c(rgb.0[1]), T::c(rgb.0[2])])
+    pub fn c<P: Scalar>(rgb: Rgb<P>) -> C3<T> {
+        C3([T::lift(rgb.0[0]), T::lift(rgb.0[1]), T::lift(rgb.0[2])])
     }
     #[inline(always)]
     pub fn map(self, f: impl Fn(T) -> T) -> C3<T> {
@@ -214,8 +214,8 @@ impl<T: Real> C3<T> {
     }
     /// Each channel times a constant colour.
     #[inline(always)]
-    pub fn tint(self, rgb: Rgb) -> C3<T> {
-        C3([self.0[0] * T::c(rgb.0[0]), self.0[1] * T::c(rgb.0[1]), self.0[2] * T::c(rgb.0[2])])
+    pub fn tint<P: Scalar>(self, rgb: Rgb<P>) -> C3<T> {
+        self * C3::c(rgb)
     }
     #[inline(always)]
     pub fn select(m: T::Mask, a: C3<T>, b: C3<T>) -> C3<T> {

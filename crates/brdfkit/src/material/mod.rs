@@ -14,7 +14,8 @@ pub use values::{Color, Eta, SpectralColor, resolve_path};
 
 use crate::bsdf::{Bsdf, Component};
 use crate::bxdf::Bxdf;
-use crate::catalog::{Description, Kind, ModelInfo, Param};
+use crate::catalog::{Description, Kind, ModelInfo, Param, Seeds};
+use crate::lanes::Scalar;
 use crate::spectrum::Rgb;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -77,10 +78,11 @@ macro_rules! material_desc {
                 }
             }
 
-            /// Build the single BxDF of a non-mix description.
-            pub fn build_bxdf(&self, path: &str, base: Option<&Path>) -> Result<Bxdf, DescError> {
+            /// Build the single BxDF of a non-mix description, the fields `seeds` names as
+            /// variables of `P` (`Seeds::NONE` and `f64` for an ordinary model).
+            pub fn build_bxdf<P: Scalar>(&self, path: &str, base: Option<&Path>, seeds: &Seeds) -> Result<Bxdf<P>, DescError> {
                 match self {
-                    $(MaterialDesc::$variant(d) => Ok(Bxdf::$variant(Description::build(d, path, base)?)),)*
+                    $(MaterialDesc::$variant(d) => Ok(Bxdf::$variant(Description::build::<P>(d, path, base, seeds)?)),)*
                     MaterialDesc::Mix(_) => Err(err(path, "a mix has several BxDFs; build it with `build`")),
                 }
             }
@@ -213,7 +215,7 @@ impl MaterialDesc {
                         format!("a material has at most {MAX_COMPONENTS} BxDFs in all its mixes, this is one more"),
                     ));
                 }
-                let bxdf = self.build_bxdf(path, base)?;
+                let bxdf = self.build_bxdf(path, base, &Seeds::NONE)?;
                 out.push(Component { weight, bxdf });
                 Ok(())
             }

@@ -27,7 +27,8 @@ pub mod synth;
 pub mod tabulate;
 
 use crate::bxdf::{BxdfFlags, Model, Sampled, TransportMode};
-use crate::catalog::{Description, Kind, ModelInfo, Param};
+use crate::catalog::{Description, Kind, ModelInfo, Param, Seeds};
+use crate::lanes::Scalar;
 use crate::lanes::{C3, Real, V3};
 use crate::material::{DescError, err, join, resolve_path};
 use serde::{Deserialize, Serialize};
@@ -213,7 +214,7 @@ fn is_false(b: &bool) -> bool {
 }
 
 impl Description for MeasuredDesc {
-    type Model = Measured;
+    type Model<P: Scalar> = Measured;
     const INFO: ModelInfo = ModelInfo {
         name: "measured",
         summary: "measured data: a MERL .binary table (Matusik et al. 2003) or irregular samples (.brdf, .csv)",
@@ -237,7 +238,7 @@ impl Description for MeasuredDesc {
         example: r#"{"type":"measured","file":"../shared/data/brdfs/cornell/acryl_blue.brdf"}"#,
     };
 
-    fn build(&self, path: &str, base: Option<&Path>) -> Result<Measured, DescError> {
+    fn build<P: Scalar>(&self, path: &str, base: Option<&Path>, _seeds: &Seeds) -> Result<Measured, DescError> {
         let format = match &self.format {
             None => None,
             Some(f) => Some(MeasuredFormat::from_name(f).ok_or_else(|| {

@@ -5,13 +5,43 @@
 
 pub mod sampled;
 
+use crate::lanes::Scalar;
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, AddAssign, Div, DivAssign, Index, IndexMut, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// A linear-RGB triple: a reflectance, a radiance, a BSDF value or an index of refraction per
-/// channel.
+/// channel. The channels are `f64` but for a model's parameters, which may be any
+/// [`Scalar`] (dual numbers for derivatives with respect to them).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Rgb(pub [f64; 3]);
+pub struct Rgb<S = f64>(pub [S; 3]);
+
+impl<S: Scalar> Rgb<S> {
+    /// The values, without derivatives.
+    #[inline(always)]
+    pub fn value(self) -> Rgb {
+        Rgb(self.0.map(|v| v.value()))
+    }
+    /// Channel by channel.
+    #[inline(always)]
+    pub fn map_p(self, f: impl Fn(S) -> S) -> Rgb<S> {
+        Rgb(self.0.map(f))
+    }
+    /// Channel by channel, of two colours.
+    #[inline(always)]
+    pub fn zip_p(self, o: Rgb<S>, f: impl Fn(S, S) -> S) -> Rgb<S> {
+        Rgb([f(self.0[0], o.0[0]), f(self.0[1], o.0[1]), f(self.0[2], o.0[2])])
+    }
+    /// Luminance (Rec. 709 Y), as [`crate::math::luminance`] computes it.
+    #[inline(always)]
+    pub fn luminance_p(&self) -> S {
+        S::c(0.212_671) * self.0[0] + S::c(0.715_160) * self.0[1] + S::c(0.072_169) * self.0[2]
+    }
+    /// Whether the three channels are equal (values and derivatives).
+    #[inline(always)]
+    pub fn is_grey(&self) -> bool {
+        self.0[0] == self.0[1] && self.0[1] == self.0[2]
+    }
+}
 
 impl Rgb {
     pub const ZERO: Rgb = Rgb([0.0; 3]);
@@ -104,14 +134,14 @@ impl From<[f64; 3]> for Rgb {
     }
 }
 
-impl Index<usize> for Rgb {
-    type Output = f64;
-    fn index(&self, i: usize) -> &f64 {
+impl<S> Index<usize> for Rgb<S> {
+    type Output = S;
+    fn index(&self, i: usize) -> &S {
         &self.0[i]
     }
 }
-impl IndexMut<usize> for Rgb {
-    fn index_mut(&mut self, i: usize) -> &mut f64 {
+impl<S> IndexMut<usize> for Rgb<S> {
+    fn index_mut(&mut self, i: usize) -> &mut S {
         &mut self.0[i]
     }
 }
