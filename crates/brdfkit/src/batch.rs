@@ -3,12 +3,12 @@
 //! implementation over lanes.
 //!
 //! A single-component BSDF runs every loop (f, pdf and sampling) with the concrete model type
-//! (`Bxdf::visit`), so the model's parameters are prepared once outside the loop; a mix
-//! evaluates its components lane by lane through `Bsdf::eval`, `density` and `sample`.
+//! (`Bxdf::visit`), so the model's parameters are prepared once outside the loop; a mix runs
+//! block by block, each component's loop with its concrete model (`mix`).
 
 use crate::bsdf::{Bsdf, BsdfLike, Weighted};
 use crate::bxdf::{BxdfFlags, Model, ModelVisitor, Sampled, TransportMode};
-use crate::lanes::{C3, Kernel, Level, Mask, Real, V3, dispatch};
+use crate::lanes::{C3, Kernel, LaneKernel, Level, Mask, Real, V3, dispatch};
 use crate::spectrum::Rgb;
 use std::marker::PhantomData;
 
@@ -208,6 +208,8 @@ macro_rules! chunks {
     }};
 }
 
+mod mix;
+
 /// `LANES` values from `s[i..i + len]`, padded with `pad` past `len`.
 #[inline(always)]
 fn load<T: Real>(s: &[f32], i: usize, len: usize, pad: f32) -> T {
@@ -328,14 +330,16 @@ impl RgbOut for RowsOut<'_> {
     }
 }
 
-/// A loop over the pairs, run with the [`BsdfLike`] it evaluates.
+/// A loop over the pairs, run with the [`BsdfLike`] it evaluates, or over a mix.
 trait Loop {
     type Output;
     fn run<T: Real, S: BsdfLike>(self, s: &S) -> Self::Output;
+    /// The loop over a BSDF of several components (`mix`).
+    fn run_mix<T: Real>(self, bsdf: &Bsdf) -> Self::Output;
 }
 
 /// Run `l` with the BSDF's one component as its concrete model (`Bxdf::visit`), so that the loop
-/// is compiled for that model, or with the whole BSDF for a mix.
+/// is compiled for that model, or as a mix, block by block and component by component.
 #[inline(always)]
 fn run_loop<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
     struct One<T, L> {
@@ -356,8 +360,47 @@ fn run_loop<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
         }
     }
     match bsdf.components() {
-        [c] => c.bxdf.visit(One::<T, L> { l, weight: c.weight, _t: PhantomData }),
-        _ => l.run::<T, _>(bsdf),
+        [c] => c.bxdf.visit(Enter::<T, _>::new(One::<T, L> { l, weight: c.weight, _t: PhantomData })),
+        _ => l.run_mix::<T>(bsdf),
+    }
+}
+
+/// A visitor that visits the concrete model in a kernel of its own, entered at `T`'s level
+/// (`Real::enter`) with its own copy of the model: each model's loop is then one function,
+/// compiled once and with a stack frame of its own, instead of every model's loops inlined into
+/// the level's one kernel.
+struct Enter<T, V> {
+    v: V,
+    _t: PhantomData<T>,
+}
+
+impl<T: Real, V: ModelVisitor> Enter<T, V> {
+    #[inline(always)]
+    fn new(v: V) -> Enter<T, V> {
+        Enter { v, _t: PhantomData }
+    }
+}
+
+/// The kernel `Enter` runs: the visitor and the model it visits.
+struct Entered<T, V, M> {
+    v: V,
+    model: M,
+    _t: PhantomData<T>,
+}
+
+impl<T: Real, V: ModelVisitor, M: Model> LaneKernel<T> for Entered<T, V, M> {
+    type Output = V::Output;
+    #[inline(always)]
+    fn run(self) -> V::Output {
+        self.v.visit(&self.model)
+    }
+}
+
+impl<T: Real, V: ModelVisitor> ModelVisitor for Enter<T, V> {
+    type Output = V::Output;
+    #[inline(always)]
+    fn visit<M: Model>(self, m: &M) -> V::Output {
+        T::enter(Entered::<T, V, M> { v: self.v, model: m.clone(), _t: PhantomData })
     }
 }
 
@@ -391,6 +434,11 @@ impl<D: Directions, O: RgbOut> Loop for Eval<'_, D, O> {
         });
         !bad.any()
     }
+    #[inline(always)]
+    fn run_mix<T: Real>(self, bsdf: &Bsdf) -> bool {
+        let Eval { wo, wi, mode, mut out, .. } = self;
+        mix::eval::<T, _, _>(bsdf, wo, wi, mode, &mut out)
+    }
 }
 
 struct Density<'a, D> {
@@ -421,6 +469,11 @@ impl<D: Directions> Loop for Density<'_, D> {
         });
         !bad.any()
     }
+    #[inline(always)]
+    fn run_mix<T: Real>(self, bsdf: &Bsdf) -> bool {
+        let Density { wo, wi, out, .. } = self;
+        mix::density::<T, _>(bsdf, wo, wi, out)
+    }
 }
 
 struct Sample<'a> {
@@ -445,9 +498,8 @@ impl Loop for Sample<'_> {
     type Output = ();
     #[inline(always)]
     fn run<T: Real, S: BsdfLike>(self, sc: &S) {
-        let Sample { bsdf, wo, uc, u, mode, out, mut flags } = self;
+        let Sample { bsdf, wo, uc, u, mode, mut out, mut flags } = self;
         let kinds = bsdf.flags();
-        let SampleOut { wi: [wx, wy, wz], weight: [r, g, b], pdf } = out;
         chunks!(T, wo[0].len(), |i, len| {
             let s: Sampled<T> = sc.sample::<T>(
                 load3(wo, i, len),
@@ -455,23 +507,42 @@ impl Loop for Sample<'_> {
                 [load(u[0], i, len, 0.5), load(u[1], i, len, 0.5)],
                 mode,
             );
-            let w = s.weight();
-            store(s.wi.x, wx, i, len);
-            store(s.wi.y, wy, i, len);
-            store(s.wi.z, wz, i, len);
-            store(w.0[0], r, i, len);
-            store(w.0[1], g, i, len);
-            store(w.0[2], b, i, len);
-            store(s.pdf, pdf, i, len);
-            if let Some(fl) = flags.as_deref_mut() {
-                for (j, f) in fl[i..i + len].iter_mut().enumerate() {
-                    *f = if s.valid.lane(j) {
-                        kinds.of_sample(s.specular.lane(j), s.transmission.lane(j))
-                    } else {
-                        BxdfFlags::empty()
-                    };
-                }
-            }
+            store_sample(&s, &mut out, flags.as_deref_mut(), kinds, i, len);
         });
+    }
+    #[inline(always)]
+    fn run_mix<T: Real>(self, bsdf: &Bsdf) {
+        let Sample { wo, uc, u, mode, mut out, flags, .. } = self;
+        mix::sample::<T>(bsdf, wo, uc, u, mode, &mut out, flags)
+    }
+}
+
+/// Stores samples `i..i + len`: the direction, the weight f |cos theta_i| / pdf, the density and,
+/// where asked, each sample's kind (`kinds` the BSDF's flags).
+#[inline(always)]
+fn store_sample<T: Real>(
+    s: &Sampled<T>,
+    out: &mut SampleOut,
+    flags: Option<&mut [BxdfFlags]>,
+    kinds: BxdfFlags,
+    i: usize,
+    len: usize,
+) {
+    let w = s.weight();
+    store(s.wi.x, out.wi[0], i, len);
+    store(s.wi.y, out.wi[1], i, len);
+    store(s.wi.z, out.wi[2], i, len);
+    store(w.0[0], out.weight[0], i, len);
+    store(w.0[1], out.weight[1], i, len);
+    store(w.0[2], out.weight[2], i, len);
+    store(s.pdf, out.pdf, i, len);
+    if let Some(fl) = flags {
+        for (j, f) in fl[i..i + len].iter_mut().enumerate() {
+            *f = if s.valid.lane(j) {
+                kinds.of_sample(s.specular.lane(j), s.transmission.lane(j))
+            } else {
+                BxdfFlags::empty()
+            };
+        }
     }
 }

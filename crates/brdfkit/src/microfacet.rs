@@ -78,9 +78,16 @@ impl<P: Scalar> MicrofacetDistribution<P> {
     /// V-groove term).
     #[inline(always)]
     pub fn cos_one_plus_lambda<T: Real>(&self, w: V3<T>) -> T {
+        self.twice_cos_one_plus_lambda(w) * T::c(0.5)
+    }
+
+    /// 2 |cos theta| (1 + Lambda(w)), the form the masking terms use: the same numbers as twice
+    /// `cos_one_plus_lambda` (scaling by two is exact), one multiplication fewer.
+    #[inline(always)]
+    pub fn twice_cos_one_plus_lambda<T: Real>(&self, w: V3<T>) -> T {
         let c = w.z.abs();
         match *self {
-            Blinn { .. } | AshikhminShirley { .. } => c,
+            Blinn { .. } | AshikhminShirley { .. } => c + c,
             Beckmann { alpha_x, alpha_y } => {
                 let s = ((w.x * T::lift(alpha_x)).sqr() + (w.y * T::lift(alpha_y)).sqr()).sqrt();
                 // a = 1 / (alpha tan(theta)); Lambda = (erf(a) - 1)/2 + exp(-a^2)/(2 a sqrt(pi)),
@@ -88,12 +95,12 @@ impl<P: Scalar> MicrofacetDistribution<P> {
                 // (s exp(-a^2)/sqrt(pi) - |cos| erfc(a)) / 2.
                 let a = c / s;
                 let (gauss, erfc) = a.gauss_erfc();
-                let l = (s * gauss * T::c(1.0 / PI.sqrt()) - c * erfc) * T::c(0.5);
-                c + T::select(s.gt(T::zero()), l.max(T::zero()), T::zero())
+                let l2 = s * gauss * T::c(1.0 / PI.sqrt()) - c * erfc;
+                (c + c) + T::select(s.gt(T::zero()), l2.max(T::zero()), T::zero())
             }
             Ggx { alpha_x, alpha_y } => {
                 let t = (w.x * T::lift(alpha_x)).sqr() + (w.y * T::lift(alpha_y)).sqr();
-                (c + (c * c + t).sqrt()) * T::c(0.5)
+                c + (c * c + t).sqrt()
             }
         }
     }
@@ -156,7 +163,7 @@ impl<P: Scalar> MicrofacetDistribution<P> {
     pub fn pdf_reflected<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         let h = wo + wi;
         let v = match *self {
-            Beckmann { .. } | Ggx { .. } => self.d(h) / (T::c(4.0) * self.cos_one_plus_lambda(wo)),
+            Beckmann { .. } | Ggx { .. } => self.d(h) / (T::c(2.0) * self.twice_cos_one_plus_lambda(wo)),
             Blinn { .. } | AshikhminShirley { .. } => {
                 let wh = h * h.length_squared().sqrt().recip();
                 self.pdf_wh(wo, wh) / (T::c(4.0) * wo.dot(wh))

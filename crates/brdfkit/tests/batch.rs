@@ -7,6 +7,7 @@ use brdfkit::Bsdf;
 use brdfkit::batch::{
     SampleOut, f_batch_at, f_rows_at, f_rows_streamed_at, pdf_batch_at, pdf_rows_at, sample_batch_at,
 };
+use brdfkit::bsdf::Component;
 use brdfkit::catalog::GALLERY;
 use brdfkit::lanes::Level;
 use brdfkit::material::MaterialDesc;
@@ -40,6 +41,10 @@ fn materials() -> Vec<(String, Bsdf)> {
         r#"{"type":"microfacet","distribution":{"type":"ggx","alpha":1.5},"fresnel":{"type":"none"}}"#,
         r#"{"type":"rough-dielectric","eta":0.8,"distribution":{"type":"beckmann","alpha":0.4},"masking":"smith-correlated"}"#,
         r#"{"type":"oren-nayar","reflectance":[0.9,0.5,0.1],"sigma":60}"#,
+        // Mixes of three components: coloured weights, transmission, a delta lobe, a component
+        // of weight zero (evaluated, never sampled).
+        r#"{"type":"mix","components":[{"weight":[0.2,0.3,0.1],"bsdf":{"type":"lambertian","reflectance":[0.1,0.3,0.6]}},{"weight":0.3,"bsdf":{"type":"microfacet","distribution":{"type":"beckmann","alpha":0.2},"fresnel":{"type":"conductor","material":"Cu"}}},{"weight":0.4,"bsdf":{"type":"rough-dielectric","eta":1.5,"distribution":{"type":"ggx","alpha":0.3}}}]}"#,
+        r#"{"type":"mix","components":[{"weight":0.0,"bsdf":{"type":"oren-nayar","reflectance":0.5,"sigma":30}},{"weight":0.6,"bsdf":{"type":"dielectric","eta":1.5}},{"weight":0.5,"bsdf":{"type":"ward","diffuse":0.1,"specular":0.2,"alpha_x":0.05,"alpha_y":0.3}}]}"#,
     ];
     GALLERY
         .iter()
@@ -138,6 +143,60 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
             }
         }
     }
+}
+
+/// A mix runs block by block and component by component (`batch::mix`); its f and pdf are the
+/// same f32 numbers as the sums, in component order, of each component's own batch values (f
+/// tinted by the weight, the density times the selection probability), at every SIMD level.
+#[test]
+fn mix_batch_equals_the_sum_of_its_components_bit_for_bit() {
+    let p = pairs(1021);
+    let n = p.len();
+    let col = |w: fn(&(Vec3, Vec3)) -> Vec3, j: usize| -> Vec<f32> { p.iter().map(|x| w(x)[j] as f32).collect() };
+    let (ox, oy, oz) = (col(|x| x.0, 0), col(|x| x.0, 1), col(|x| x.0, 2));
+    let (ix, iy, iz) = (col(|x| x.1, 0), col(|x| x.1, 1), col(|x| x.1, 2));
+    let (wo, wi) = ([&ox[..], &oy, &oz], [&ix[..], &iy, &iz]);
+    let mut mixes = 0;
+    for (name, b) in materials() {
+        if b.components().len() < 2 {
+            continue;
+        }
+        mixes += 1;
+        for level in simd_levels() {
+            let mut f = [vec![0f32; n], vec![0f32; n], vec![0f32; n]];
+            let [r, g, bb] = &mut f;
+            f_batch_at(&b, level, wo, wi, TransportMode::Radiance, [r, g, bb]);
+            let mut pdf = vec![0f32; n];
+            pdf_batch_at(&b, level, wo, wi, &mut pdf);
+            let mut f_sum = [vec![0f32; n], vec![0f32; n], vec![0f32; n]];
+            let mut pdf_sum = vec![0f32; n];
+            for (c, &s) in b.components().iter().zip(b.selection_probabilities()) {
+                let one = Bsdf::new(vec![Component { weight: c.weight, bxdf: c.bxdf.clone() }]);
+                let mut fc = [vec![0f32; n], vec![0f32; n], vec![0f32; n]];
+                let [r, g, bb] = &mut fc;
+                f_batch_at(&one, level, wo, wi, TransportMode::Radiance, [r, g, bb]);
+                for ch in 0..3 {
+                    for k in 0..n {
+                        f_sum[ch][k] += fc[ch][k];
+                    }
+                }
+                if s > 0.0 {
+                    let mut pc = vec![0f32; n];
+                    pdf_batch_at(&one, level, wo, wi, &mut pc);
+                    for k in 0..n {
+                        pdf_sum[k] += pc[k] * s as f32;
+                    }
+                }
+            }
+            for k in 0..n {
+                for ch in 0..3 {
+                    assert_eq!(f[ch][k].to_bits(), f_sum[ch][k].to_bits(), "{name} {level} f pair {k} channel {ch}");
+                }
+                assert_eq!(pdf[k].to_bits(), pdf_sum[k].to_bits(), "{name} {level} pdf pair {k}");
+            }
+        }
+    }
+    assert!(mixes >= 4, "only {mixes} mixes were tested");
 }
 
 #[test]

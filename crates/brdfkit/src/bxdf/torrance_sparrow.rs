@@ -47,10 +47,13 @@ impl Masking {
                 let k = T::c(2.0) * h.z / wo.dot(h).abs();
                 (k * co).min(k * ci).min(T::one()) / (T::c(4.0) * co * ci)
             }
-            Masking::Smith => (T::c(4.0) * d.cos_one_plus_lambda(wo) * d.cos_one_plus_lambda(wi)).recip(),
+            // With 2 A (`twice_cos_one_plus_lambda`): every product below is exactly twice or four
+            // times the one written with A, so the numbers are the same.
+            Masking::Smith => (d.twice_cos_one_plus_lambda(wo) * d.twice_cos_one_plus_lambda(wi)).recip(),
             Masking::SmithCorrelated => {
-                let s = d.cos_one_plus_lambda(wo).mul_add(ci, d.cos_one_plus_lambda(wi) * co) - co * ci;
-                (T::c(4.0) * s).recip()
+                let s2 = d.twice_cos_one_plus_lambda(wo).mul_add(ci, d.twice_cos_one_plus_lambda(wi) * co)
+                    - T::c(2.0) * co * ci;
+                (T::c(2.0) * s2).recip()
             }
         };
         v.finite_or_zero()

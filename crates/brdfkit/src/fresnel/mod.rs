@@ -145,8 +145,9 @@ pub fn fr_conductor_cos2<P: Scalar, T: Real>(cos2: T, eta: P, k: P) -> T {
     let sin2 = T::one() - cos2;
     let t0 = T::lift(eta * eta - k * k) - sin2;
     let p = t0.mul_add(t0, T::lift(P::c(4.0) * eta * eta * k * k)).sqrt();
-    // 2 a cos = 2 sqrt((p + t0) / 2 cos^2).
-    let ac2 = ((p + t0) * cos2 * T::c(0.5)).safe_sqrt() * T::c(2.0);
+    // 2 a cos = 2 sqrt((p + t0) / 2 cos^2) = sqrt((p + t0) 2 cos^2): the same number, since
+    // scaling by a power of two commutes with rounding.
+    let ac2 = ((p + t0) * (cos2 * T::c(2.0))).safe_sqrt();
     let t1 = p + cos2;
     let t3 = cos2.mul_add(p, sin2 * sin2);
     let r = (t1 - ac2) * t3 / ((t1 + ac2) * ac2.mul_add(sin2, t3));

@@ -90,6 +90,13 @@ pub trait Real:
 
     /// A constant in every lane.
     fn c(v: f64) -> Self;
+    /// Runs `k` in a function of its own compiled for this type's level (with the level's
+    /// `#[target_feature]`s). Code that holds a lane type already runs at its level (the type is
+    /// only ever produced inside a kernel that `dispatch` entered after checking the CPU), so
+    /// entering it again is sound. The batch loops enter each model's loop this way: the loop is
+    /// compiled once for its model, in a stack frame of its own, also in unoptimised builds,
+    /// where inlining every model's loops into one kernel gave frames of tens of megabytes.
+    fn enter<K: LaneKernel<Self>>(k: K) -> K::Output;
     /// A model parameter in every lane: its value as a constant, or, where `Self` is the
     /// parameter type itself (`Dual`), the parameter with its derivatives.
     #[inline(always)]
@@ -502,6 +509,13 @@ impl std::fmt::Display for Level {
 }
 
 /// Work generic over the number type, run at a chosen level by [`dispatch`].
+/// Work over one number type `T`, run at `T`'s level by [`Real::enter`].
+pub trait LaneKernel<T: Real> {
+    type Output;
+    /// The work. Everything it calls on `T` must be `#[inline(always)]`, as for [`Kernel`].
+    fn run(self) -> Self::Output;
+}
+
 pub trait Kernel {
     type Output;
     /// The work with the level's number type `T`. Everything it calls on `T` must be

@@ -5,7 +5,7 @@
 //! This file is compiled and type-checked for aarch64 (`cargo check --target
 //! aarch64-unknown-linux-gnu -p brdfkit`) but has not run on an aarch64 machine.
 
-use super::{Kernel, Lanes, Mask, Real, UInt};
+use super::{Kernel, LaneKernel, Lanes, Mask, Real, UInt};
 use core::arch::aarch64::*;
 use pulp::core_arch::aarch64::Neon;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
@@ -18,6 +18,14 @@ const N: Neon = unsafe { Neon::new_unchecked() };
 #[target_feature(enable = "neon")]
 pub(super) unsafe fn run_neon<K: Kernel>(k: K) -> K::Output {
     k.run::<F32x4>()
+}
+
+/// [`Real::enter`] at NEON.
+/// # Safety
+/// As `run_neon`.
+#[target_feature(enable = "neon")]
+unsafe fn enter_neon<K: LaneKernel<F32x4>>(k: K) -> K::Output {
+    k.run()
 }
 
 /// Four f32 lanes (NEON).
@@ -142,6 +150,11 @@ impl Real for F32x4 {
     const LANES: usize = 4;
     const EPSILON: f64 = f32::EPSILON as f64;
 
+    #[inline(always)]
+    fn enter<K: LaneKernel<F32x4>>(k: K) -> K::Output {
+        // SAFETY: an F32x4 exists only inside a kernel entered at NEON.
+        unsafe { enter_neon(k) }
+    }
     #[inline(always)]
     fn c(v: f64) -> F32x4 {
         F32x4(N.vdupq_n_f32(v as f32))

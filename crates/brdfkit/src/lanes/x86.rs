@@ -6,7 +6,7 @@
 //! the kernel that [`super::dispatch`] enters after checking the CPU's features, in a function
 //! compiled for them (`run_avx512`, `run_avx2`, `run_sse2`).
 
-use super::{Kernel, Lanes, Mask, Real, UInt};
+use super::{Kernel, LaneKernel, Lanes, Mask, Real, UInt};
 use core::arch::x86_64::*;
 use pulp::core_arch::x86::{Sse, Sse2};
 use pulp::x86::{V3, V4};
@@ -37,6 +37,29 @@ pub(super) unsafe fn run_avx2<K: Kernel>(k: K) -> K::Output {
 /// SSE2 is part of every x86-64 CPU.
 pub(super) fn run_sse2<K: Kernel>(k: K) -> K::Output {
     k.run::<F32x4>()
+}
+
+/// [`Real::enter`] at AVX-512.
+/// # Safety
+/// As `run_avx512`.
+#[target_feature(
+    enable = "avx512f,avx512bw,avx512cd,avx512dq,avx512vl,avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2"
+)]
+unsafe fn enter_avx512<K: LaneKernel<F32x16>>(k: K) -> K::Output {
+    k.run()
+}
+
+/// [`Real::enter`] at AVX2.
+/// # Safety
+/// As `run_avx2`.
+#[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
+unsafe fn enter_avx2<K: LaneKernel<F32x8>>(k: K) -> K::Output {
+    k.run()
+}
+
+/// [`Real::enter`] at SSE2.
+fn enter_sse2<K: LaneKernel<F32x4>>(k: K) -> K::Output {
+    k.run()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -263,6 +286,11 @@ impl Real for F32x16 {
     const LANES: usize = 16;
     const EPSILON: f64 = f32::EPSILON as f64;
 
+    #[inline(always)]
+    fn enter<K: LaneKernel<F32x16>>(k: K) -> K::Output {
+        // SAFETY: an F32x16 exists only at AVX-512 (the module documentation).
+        unsafe { enter_avx512(k) }
+    }
     #[inline(always)]
     fn c(v: f64) -> F32x16 {
         F32x16(T4.avx512f._mm512_set1_ps(v as f32))
@@ -561,6 +589,11 @@ impl Real for F32x8 {
     const EPSILON: f64 = f32::EPSILON as f64;
 
     #[inline(always)]
+    fn enter<K: LaneKernel<F32x8>>(k: K) -> K::Output {
+        // SAFETY: an F32x8 exists only at AVX2 and FMA (the module documentation).
+        unsafe { enter_avx2(k) }
+    }
+    #[inline(always)]
     fn c(v: f64) -> F32x8 {
         F32x8(T3.avx._mm256_set1_ps(v as f32))
     }
@@ -824,6 +857,10 @@ impl Real for F32x4 {
     const LANES: usize = 4;
     const EPSILON: f64 = f32::EPSILON as f64;
 
+    #[inline(always)]
+    fn enter<K: LaneKernel<F32x4>>(k: K) -> K::Output {
+        enter_sse2(k)
+    }
     #[inline(always)]
     fn c(v: f64) -> F32x4 {
         F32x4(SSE._mm_set1_ps(v as f32))
