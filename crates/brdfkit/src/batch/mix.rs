@@ -85,15 +85,22 @@ impl<T: Real> ModelVisitor for AddDensity<'_, T> {
     }
 }
 
-/// f and the mixture density of every group of `pairs`, into `f` and `pdf`.
+/// `Bsdf::eval` of the first `groups` groups of `pairs`, into `f`.
 #[inline(always)]
-fn mixture<T: Real>(bsdf: &Bsdf, pairs: &Pairs<T>, groups: usize, mode: TransportMode, f: &mut [C3<T>], pdf: &mut [T]) {
-    for g in 0..groups {
-        f[g] = C3::zero();
-        pdf[g] = T::zero();
+fn eval_into<T: Real>(bsdf: &Bsdf, pairs: &Pairs<T>, groups: usize, mode: TransportMode, f: &mut [C3<T>]) {
+    for a in &mut f[..groups] {
+        *a = C3::zero();
     }
     for c in bsdf.components() {
         c.bxdf.visit(Enter::<T, _>::new(AddEval { pairs, groups, weight: c.weight, mode, acc: &mut f[..groups] }));
+    }
+}
+
+/// `Bsdf::density` of the first `groups` groups of `pairs`, into `pdf`.
+#[inline(always)]
+fn density_into<T: Real>(bsdf: &Bsdf, pairs: &Pairs<T>, groups: usize, pdf: &mut [T]) {
+    for a in &mut pdf[..groups] {
+        *a = T::zero();
     }
     for (c, &s) in bsdf.components().iter().zip(bsdf.selection_probabilities()) {
         if s > 0.0 {
@@ -138,18 +145,7 @@ pub(super) fn eval<T: Real, D: Directions, O: RgbOut>(
     for (start, len) in blocks(wo.count()) {
         bad = bad | load_pairs(wo, wi, start, len, &mut pairs);
         let n = groups::<T>(len);
-        for a in &mut acc[..n] {
-            *a = C3::zero();
-        }
-        for c in bsdf.components() {
-            c.bxdf.visit(Enter::<T, _>::new(AddEval {
-                pairs: &pairs,
-                groups: n,
-                weight: c.weight,
-                mode,
-                acc: &mut acc[..n],
-            }));
-        }
+        eval_into(bsdf, &pairs, n, mode, &mut acc);
         for (g, v) in acc[..n].iter().enumerate() {
             let i = g * T::LANES;
             out.store(*v, start + i, T::LANES.min(len - i));
@@ -167,19 +163,7 @@ pub(super) fn density<T: Real, D: Directions>(bsdf: &Bsdf, wo: D, wi: D, out: &m
     for (start, len) in blocks(wo.count()) {
         bad = bad | load_pairs(wo, wi, start, len, &mut pairs);
         let n = groups::<T>(len);
-        for a in &mut acc[..n] {
-            *a = T::zero();
-        }
-        for (c, &s) in bsdf.components().iter().zip(bsdf.selection_probabilities()) {
-            if s > 0.0 {
-                c.bxdf.visit(Enter::<T, _>::new(AddDensity {
-                    pairs: &pairs,
-                    groups: n,
-                    select: s,
-                    acc: &mut acc[..n],
-                }));
-            }
-        }
+        density_into(bsdf, &pairs, n, &mut acc);
         for (g, v) in acc[..n].iter().enumerate() {
             let i = g * T::LANES;
             super::store(*v, out, start + i, T::LANES.min(len - i));
@@ -285,7 +269,8 @@ pub(super) fn sample<T: Real>(
         for g in 0..n {
             pairs.wi[g] = samples[g].wi;
         }
-        mixture(bsdf, &pairs, n, mode, &mut f, &mut pdf);
+        eval_into(bsdf, &pairs, n, mode, &mut f);
+        density_into(bsdf, &pairs, n, &mut pdf);
         for g in 0..n {
             let mut s = samples[g];
             let smooth = s.valid & !s.specular;

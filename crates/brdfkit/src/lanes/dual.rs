@@ -4,7 +4,7 @@
 use std::f64::consts::FRAC_2_SQRT_PI;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
-use super::{LaneKernel, Real, Scalar};
+use super::{Real, Scalar};
 
 /// The number of independent variables a [`Dual`] carries derivatives for.
 pub const DUAL_N: usize = 8;
@@ -164,9 +164,6 @@ impl Real for Dual {
     const LANES: usize = 1;
     const EPSILON: f64 = f64::EPSILON;
 
-    fn enter<K: LaneKernel<Dual>>(k: K) -> K::Output {
-        k.run()
-    }
     #[inline(always)]
     fn c(v: f64) -> Dual {
         Dual::constant(v)

@@ -96,7 +96,11 @@ pub trait Real:
     /// entering it again is sound. The batch loops enter each model's loop this way: the loop is
     /// compiled once for its model, in a stack frame of its own, also in unoptimised builds,
     /// where inlining every model's loops into one kernel gave frames of tens of megabytes.
-    fn enter<K: LaneKernel<Self>>(k: K) -> K::Output;
+    /// The default calls `k` directly, which is right for types without target features (f64,
+    /// `Dual`, SSE2's lanes); every SIMD type with features of its own overrides it.
+    fn enter<K: LaneKernel<Self>>(k: K) -> K::Output {
+        k.run()
+    }
     /// A model parameter in every lane: its value as a constant, or, where `Self` is the
     /// parameter type itself (`Dual`), the parameter with its derivatives.
     #[inline(always)]

@@ -1,7 +1,7 @@
 //! `f64` as a one-lane number type: the reference precision, with `std` and libm's elementary
 //! functions.
 
-use super::{LaneKernel, Mask, Real, UInt};
+use super::{Mask, Real, UInt};
 
 impl Mask for bool {
     #[inline(always)]
@@ -98,9 +98,6 @@ impl Real for f64 {
     const LANES: usize = 1;
     const EPSILON: f64 = f64::EPSILON;
 
-    fn enter<K: LaneKernel<f64>>(k: K) -> K::Output {
-        k.run()
-    }
     #[inline(always)]
     fn c(v: f64) -> f64 {
         v

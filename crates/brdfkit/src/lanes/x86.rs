@@ -57,11 +57,6 @@ unsafe fn enter_avx2<K: LaneKernel<F32x8>>(k: K) -> K::Output {
     k.run()
 }
 
-/// [`Real::enter`] at SSE2.
-fn enter_sse2<K: LaneKernel<F32x4>>(k: K) -> K::Output {
-    k.run()
-}
-
 // ---------------------------------------------------------------------------------------------
 // Operators shared by the three lane types
 
@@ -857,10 +852,6 @@ impl Real for F32x4 {
     const LANES: usize = 4;
     const EPSILON: f64 = f32::EPSILON as f64;
 
-    #[inline(always)]
-    fn enter<K: LaneKernel<F32x4>>(k: K) -> K::Output {
-        enter_sse2(k)
-    }
     #[inline(always)]
     fn c(v: f64) -> F32x4 {
         F32x4(SSE._mm_set1_ps(v as f32))
