@@ -549,8 +549,7 @@ fn env_light<T: Real>(
     m: T::Mask,
 ) -> C3<T> {
     let wi = frame.to_local(es.dir);
-    let f = bsdf.eval(wo, wi, TransportMode::Radiance);
-    let pdf_b = bsdf.density(wo, wi);
+    let (f, pdf_b) = bsdf.eval_density(wo, wi, TransportMode::Radiance);
     let g = (wi.z.abs() * es.pdf / es.pdf.mul_add(es.pdf, pdf_b * pdf_b)).finite_or_zero();
     (beta * f * es.le * g).keep(m)
 }

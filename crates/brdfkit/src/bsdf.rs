@@ -156,6 +156,28 @@ impl Bsdf {
         p
     }
 
+    /// `eval` and `density` together, the same numbers, each component's from its own
+    /// `Model::eval_density` (which shares work between the two).
+    #[inline(always)]
+    pub fn eval_density<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> (C3<T>, T) {
+        if let [c] = self.components.as_slice() {
+            let (f, p) = c.bxdf.eval_density(wo, wi, mode);
+            // 0 + f as `eval` sums it.
+            return (C3::zero() + f.tint(c.weight), p);
+        }
+        let (mut f, mut p) = (C3::zero(), T::zero());
+        for (c, &s) in self.components.iter().zip(&self.select) {
+            if s > 0.0 {
+                let (fc, pc) = c.bxdf.eval_density(wo, wi, mode);
+                f += fc.tint(c.weight);
+                p += pc * T::c(s);
+            } else {
+                f += c.bxdf.eval(wo, wi, mode).tint(c.weight);
+            }
+        }
+        (f, p)
+    }
+
     /// Sample wi for unit wo, over any number type; `uc` and `u` in [0, 1).
     #[inline(always)]
     pub fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
@@ -185,9 +207,9 @@ impl Bsdf {
         // Non-delta samples carry every component's f and the mixture density.
         let smooth = out.valid & !out.specular;
         if smooth.any() {
-            let wi = out.wi;
-            out.f = C3::select(smooth, self.eval(wo, wi, mode), out.f);
-            out.pdf = T::select(smooth, self.density(wo, wi), out.pdf);
+            let (f, pdf) = self.eval_density(wo, out.wi, mode);
+            out.f = C3::select(smooth, f, out.f);
+            out.pdf = T::select(smooth, pdf, out.pdf);
         }
         out.checked()
     }

@@ -91,11 +91,15 @@ impl<P: Scalar> MicrofacetDistribution<P> {
             Beckmann { alpha_x, alpha_y } => {
                 let s = ((w.x * T::lift(alpha_x)).sqr() + (w.y * T::lift(alpha_y)).sqr()).sqrt();
                 // a = 1 / (alpha tan(theta)); Lambda = (erf(a) - 1)/2 + exp(-a^2)/(2 a sqrt(pi)),
-                // written with erfc for large a, so that |cos| Lambda =
-                // (s exp(-a^2)/sqrt(pi) - |cos| erfc(a)) / 2.
+                // written with erfc for large a, so that 2 |cos| Lambda =
+                // s exp(-a^2)/sqrt(pi) - |cos| erfc(a) = s phi(a).
                 let a = c / s;
-                let (gauss, erfc) = a.gauss_erfc();
-                let l2 = s * gauss * T::c(1.0 / PI.sqrt()) - c * erfc;
+                let l2 = if T::EPSILON > 1e-10 {
+                    s * beckmann_phi(a)
+                } else {
+                    let (gauss, erfc) = a.gauss_erfc();
+                    s * gauss * T::c(1.0 / PI.sqrt()) - c * erfc
+                };
                 (c + c) + T::select(s.gt(T::zero()), l2.max(T::zero()), T::zero())
             }
             Ggx { alpha_x, alpha_y } => {
@@ -146,9 +150,7 @@ impl<P: Scalar> MicrofacetDistribution<P> {
                 cos_power(wh, wh.length_squared(), e) * T::lift(norm)
             }
             Beckmann { .. } | Ggx { .. } => {
-                // G1(w) max(0, w.wh) D(wh) / cos(theta_w), with G1 = cos / A(w).
-                let w = upper(wo);
-                (w.dot(wh).max(T::zero()) * self.d(wh) / self.cos_one_plus_lambda(w)).keep(w.z.gt(T::zero()))
+                return visible_pdf_wh(wo, wh, self.d(wh), self.twice_cos_one_plus_lambda(wo));
             }
         };
         v.keep(wh.z.gt(T::zero())).finite_or_zero()
@@ -162,14 +164,13 @@ impl<P: Scalar> MicrofacetDistribution<P> {
     #[inline(always)]
     pub fn pdf_reflected<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         let h = wo + wi;
-        let v = match *self {
-            Beckmann { .. } | Ggx { .. } => self.d(h) / (T::c(2.0) * self.twice_cos_one_plus_lambda(wo)),
+        match *self {
+            Beckmann { .. } | Ggx { .. } => visible_pdf_reflected(wo, h, self.d(h), self.twice_cos_one_plus_lambda(wo)),
             Blinn { .. } | AshikhminShirley { .. } => {
                 let wh = h * h.length_squared().sqrt().recip();
-                self.pdf_wh(wo, wh) / (T::c(4.0) * wo.dot(wh))
+                reflected_only(wo, h, self.pdf_wh(wo, wh) / (T::c(4.0) * wo.dot(wh)))
             }
-        };
-        v.keep(wo.z.gt(T::zero()) & wo.dot(h).gt(T::zero())).finite_or_zero()
+        }
     }
 
     /// `d` of an f64 direction.
@@ -181,6 +182,65 @@ impl<P: Scalar> MicrofacetDistribution<P> {
     pub fn lambda_f64(&self, w: Vec3) -> f64 {
         self.lambda::<f64>(w.into())
     }
+}
+
+/// `pdf_wh` of Beckmann and GGX, G1(w) max(0, w.wh) D(wh) / cos(theta_w) with G1 = cos / A(w)
+/// and w = wo mirrored into the upper hemisphere, from D(wh) and 2 A(wo)
+/// (`twice_cos_one_plus_lambda`), for a caller that has both (the microfacet model's sample
+/// evaluates f with them). A(w) = A(wo): it depends on |cos| and the squares of x and y alone.
+#[inline(always)]
+pub fn visible_pdf_wh<T: Real>(wo: V3<T>, wh: V3<T>, d: T, a2o: T) -> T {
+    let w = upper(wo);
+    let v = (w.dot(wh).max(T::zero()) * d / (a2o * T::c(0.5))).keep(w.z.gt(T::zero()));
+    v.keep(wh.z.gt(T::zero())).finite_or_zero()
+}
+
+/// `pdf_reflected` of Beckmann and GGX, D(h) / (4 A(wo)) for h = wo + wi, from D(h) and
+/// 2 A(wo), for a caller that has both (the microfacet model's f uses them).
+#[inline(always)]
+pub fn visible_pdf_reflected<T: Real>(wo: V3<T>, h: V3<T>, d: T, a2o: T) -> T {
+    reflected_only(wo, h, d / (T::c(2.0) * a2o))
+}
+
+/// phi(a) = exp(-a^2)/sqrt(pi) - a erfc(a) for a >= 0 in f32 lanes, the factor of Beckmann's
+/// Smith term 2 |cos| Lambda = s phi(a) (`twice_cos_one_plus_lambda`): a rational function of
+/// degrees (6, 6) fitted on [0, 3.5] (`tools/fit_beckmann_phi.py`), within 2.2e-8 of phi there
+/// and within 1.3e-7 of 2 A = 2 |cos| + s phi evaluated in f32, and 0 beyond, where phi < 1e-7.
+/// It takes the place of an exponential and erfc's polynomial (the f64 and dual-number levels
+/// compute the exact form).
+#[inline(always)]
+fn beckmann_phi<T: Real>(a: T) -> T {
+    const P: [f64; 7] = [
+        4.5076035365e-04,
+        -8.6733555874e-03,
+        7.0108824582e-02,
+        -3.0500558234e-01,
+        7.5386780746e-01,
+        -1.0045333713e+00,
+        5.6418956186e-01,
+    ];
+    const Q: [f64; 7] = [
+        4.0153816145e-03,
+        7.2905155008e-03,
+        3.8129780830e-02,
+        3.7527832748e-02,
+        3.2203698748e-01,
+        -8.0398091439e-03,
+        1.0,
+    ];
+    // Horner's rule, written out: everything that touches lanes is inlined into the kernel.
+    let (mut p, mut q) = (T::c(P[0]), T::c(Q[0]));
+    for k in 1..7 {
+        p = p.mul_add(a, T::c(P[k]));
+        q = q.mul_add(a, T::c(Q[k]));
+    }
+    (p / q).keep(a.lt(T::c(3.5)))
+}
+
+/// A reflected density `v` where wo is above the surface and on the front of h = wo + wi, else 0.
+#[inline(always)]
+fn reflected_only<T: Real>(wo: V3<T>, h: V3<T>, v: T) -> T {
+    v.keep(wo.z.gt(T::zero()) & wo.dot(h).gt(T::zero())).finite_or_zero()
 }
 
 /// `w` mirrored into the upper hemisphere.
@@ -276,9 +336,15 @@ fn sample_beckmann_visible<P: Scalar, T: Real>(wo: V3<T>, ax: P, ay: P, u: [T; 2
     let v = V3::new(wo.x * ax, wo.y * ay, wo.z).normalize_or(V3::c(0.0, 0.0, 1.0));
     let sin_t = (T::one() - v.z * v.z).safe_sqrt();
     let normal = sin_t.lt(T::c(1e-7));
-    // Normal incidence: the visible slopes are the slopes, a 2D Gaussian.
-    let r = (-(T::one() - u[0]).ln()).safe_sqrt();
-    let (sp0, cp0) = (u[1] * T::c(2.0 * PI)).sin_cos();
+    // Normal incidence: the visible slopes are the slopes, a 2D Gaussian (computed only where
+    // some lane needs it: a logarithm and a sine and cosine).
+    let (gx, gy) = if normal.any() {
+        let r = (-(T::one() - u[0]).ln()).safe_sqrt();
+        let (sp0, cp0) = (u[1] * T::c(2.0 * PI)).sin_cos();
+        (r * cp0, r * sp0)
+    } else {
+        (T::zero(), T::zero())
+    };
     // Elsewhere: x from the CDF, y Gaussian, rotated to wo's azimuth.
     let inv_sin = sin_t.recip();
     let cot = v.z * inv_sin;
@@ -286,8 +352,8 @@ fn sample_beckmann_visible<P: Scalar, T: Real>(wo: V3<T>, ax: P, ay: P, u: [T; 2
     let lim = T::one() - T::c(T::EPSILON);
     let y = (u[1].mul_add(T::c(2.0), -T::one())).clamp(-lim, lim).erfinv();
     let (cp, sp) = (v.x * inv_sin, v.y * inv_sin);
-    let sx = T::select(normal, r * cp0, cp * x - sp * y) * ax;
-    let sy = T::select(normal, r * sp0, sp * x + cp * y) * ay;
+    let sx = T::select(normal, gx, cp * x - sp * y) * ax;
+    let sy = T::select(normal, gy, sp * x + cp * y) * ay;
     let m = V3::new(-sx, -sy, T::one()).normalize_or(V3::c(0.0, 0.0, 1.0));
     V3::select(m.is_finite(), m, V3::c(0.0, 0.0, 1.0))
 }
@@ -296,39 +362,45 @@ fn sample_beckmann_visible<P: Scalar, T: Real>(wo: V3<T>, ax: P, ay: P, u: [T; 2
 ///   F(x) = cot sqrt(pi)/2 erfc(-x) + exp(-x^2)/2,   x < cot = cot theta,
 /// inverted in the variable y = erf(x) as Jakob 2014 does ("An improved visible normal
 /// sampling routine for the Beckmann distribution"), where F is nearly linear:
-///   H(y) = 2 F / sqrt(pi) = cot (1 + y) + exp(-erfinv(y)^2) / sqrt(pi),   H'(y) = cot - erfinv(y).
+///   H(y) = 2 F / sqrt(pi) = cot (1 + y) + exp(-erfinv(y)^2) / sqrt(pi),
+///   H'(y) = cot - erfinv(y),   H''(y) = -sqrt(pi)/2 exp(erfinv(y)^2).
 /// H(y) = u H(erf cot) is solved from Jakob's start y0 = y_max - (1 + y_max) erf(sqrt(-ln u)),
-/// y_max = erf(cot), by Newton steps kept inside the bracket [-1, y_max] (a bisection where a
-/// step would leave it).
+/// y_max = erf(cot), by Halley steps (Newton's with the curvature: cubic convergence; H'' costs
+/// nothing, exp(-x^2) is already at hand) kept inside the bracket [-1, y_max] (a bisection where
+/// a step would leave it).
 #[inline(always)]
 fn sample_beckmann_slope_x<T: Real>(cot: T, u: T) -> T {
-    #[inline(always)]
-    fn h<T: Real>(cot: T, y: T, x: T) -> T {
-        cot.mul_add(T::one() + y, (-x * x).exp() * T::c(0.5 * std::f64::consts::FRAC_2_SQRT_PI))
-    }
+    const INV_SQRT_PI: f64 = 0.5 * std::f64::consts::FRAC_2_SQRT_PI;
     let lim = T::one() - T::c(T::EPSILON);
     let erf_cot = cot.erf();
     let y_max = erf_cot.min(lim);
-    let target = u * h(cot, erf_cot, cot);
+    // exp(-cot^2) as erf computes it, so that the two share one exponential.
+    let target = u * cot.mul_add(T::one() + erf_cot, cot.gauss_erfc().0 * T::c(INV_SQRT_PI));
     let mut lo = -lim;
     let mut hi = y_max;
     let mut y = (y_max - (T::one() + y_max) * (-u.ln()).safe_sqrt().erf()).clamp(lo, hi);
-    // f64 converges to 1e-13. In f32 lanes the residual's rounding stops the steps short of a
-    // tolerance near y_max, where H' vanishes: four steps (Jakob takes three) reach the
-    // precision that `beckmann_slope_inversion_in_lanes` checks.
+    // f64 converges to 1e-13. In f32 two steps: in exact arithmetic they leave at most 6.1e-6 of
+    // the CDF (relative) over cot in [0, 1000] and u in [1e-7, 1 - 1e-7], worst near u = 1 with
+    // cot 2 to 3, where Jakob's start is farthest (Newton steps from the same start leave 1.9e-4
+    // after two, 3.0e-6 after three); `beckmann_slope_inversion_in_lanes` checks 1e-5 in lanes
+    // (6.5e-6 at AVX2 and SSE2).
     let tol = T::c((T::EPSILON * 4.0).max(1e-13));
-    let max_iter = if T::EPSILON < 1e-10 { 64 } else { 4 };
+    let max_iter = if T::EPSILON < 1e-10 { 64 } else { 2 };
     let mut done = T::Mask::splat(false);
     for _ in 0..max_iter {
         let x = y.erfinv();
-        let g = h(cot, y, x) - target;
+        let e = (-x * x).exp();
+        let g = cot.mul_add(T::one() + y, e * T::c(INV_SQRT_PI)) - target;
         let over = g.gt(T::zero());
         hi = T::select(over, y, hi);
         lo = T::select(over, lo, y);
-        let newton = y - g / (cot - x);
+        // Halley: y - 2 g H' / (2 H'^2 - g H''), multiplied through by exp(-x^2) / 2 so that one
+        // division remains.
+        let d1 = cot - x;
+        let halley = y - g * d1 * e / (d1 * d1).mul_add(e, g * T::c(0.25 / INV_SQRT_PI));
         // Closed: a converged step lands on the end of the bracket that y itself became.
-        let inside = newton.ge(lo) & newton.le(hi);
-        let next = T::select(inside, newton, T::c(0.5) * (lo + hi));
+        let inside = halley.ge(lo) & halley.le(hi);
+        let next = T::select(inside, halley, T::c(0.5) * (lo + hi));
         let conv = (next - y).abs().le(tol) | (hi - lo).le(tol);
         y = T::select(done, y, next);
         done = done | conv;
@@ -619,21 +691,75 @@ mod tests {
         }
         let sqrt_pi_2 = 0.5 * PI.sqrt();
         let (mut cots, mut us) = (Vec::new(), Vec::new());
-        for cot in [0.0f32, 0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 30.0] {
+        // The grid, and the corner where Jakob's start is farthest (u near 1, cot 2 to 3): 2,640
+        // values, whole groups of 16 lanes.
+        for cot in [0.0f32, 0.01, 0.1, 0.5, 1.0, 2.0, 2.5, 3.0, 5.0, 30.0] {
             for i in 0..256 {
                 cots.push(cot);
                 us.push((i as f32 + 0.5) / 256.0);
             }
+            for u in [0.99f32, 0.995, 0.999, 0.9995, 0.9998, 0.9999, 0.99995, 0.99999] {
+                cots.push(cot);
+                us.push(u);
+            }
         }
         let levels: Vec<Level> = Level::ALL.iter().copied().filter(|l| l.available() && *l != Level::Scalar).collect();
-        eprintln!("Beckmann slope inversion checked at {levels:?}");
         for level in levels {
             let xs = dispatch(level, Invert(&cots, &us));
+            let mut worst = 0.0f64;
             for ((&cot, &u), x) in cots.iter().zip(&us).zip(xs) {
                 let cot = cot as f64;
                 let cdf = |x: f64| cot * sqrt_pi_2 * erfc(-x) + 0.5 * (-x * x).exp();
                 let err = (cdf(x) / cdf(cot) - u as f64).abs();
                 assert!(err < 1e-5, "{level}: cot {cot} u {u} x {x}: CDF off by {err}");
+                worst = worst.max(err);
+            }
+            eprintln!("Beckmann slope inversion at {level}: largest CDF error {worst:.2e}");
+        }
+    }
+
+    /// Beckmann's 2 A(w) = 2 |cos| (1 + Lambda) in f32 lanes (`beckmann_phi`'s fit) against the
+    /// exact f64 form, over directions from normal to grazing and roughnesses 0.01 to 3.
+    #[test]
+    fn beckmann_masking_in_lanes_matches_f64() {
+        use crate::lanes::{Kernel, Level, dispatch};
+        struct TwiceA<'a>(&'a MicrofacetDistribution, &'a [[f32; 3]]);
+        impl Kernel for TwiceA<'_> {
+            type Output = Vec<f64>;
+            fn run<T: Real>(self) -> Vec<f64> {
+                let mut out = Vec::new();
+                for k in (0..self.1.len()).step_by(T::LANES) {
+                    let col = |j: usize| T::load(&self.1[k..k + T::LANES].iter().map(|w| w[j]).collect::<Vec<_>>());
+                    let a = self.0.twice_cos_one_plus_lambda(V3::new(col(0), col(1), col(2)));
+                    out.extend((0..T::LANES).map(|i| a.lane(i)));
+                }
+                out
+            }
+        }
+        // 64 polar angles (cos from 1 down to 1e-6) by 16 azimuths.
+        let mut dirs = Vec::new();
+        for i in 0..64 {
+            let cos = if i == 63 { 1e-6 } else { 1.0 - i as f64 / 63.0 };
+            let sin = (1.0 - cos * cos).sqrt();
+            for j in 0..16 {
+                let p = j as f64 * 0.4;
+                dirs.push([(sin * p.cos()) as f32, (sin * p.sin()) as f32, cos as f32]);
+            }
+        }
+        let levels: Vec<Level> = Level::ALL.iter().copied().filter(|l| l.available() && *l != Level::Scalar).collect();
+        assert!(!levels.is_empty(), "no SIMD level on this CPU: nothing vectorised was tested");
+        for (ax, ay) in [(0.01, 0.01), (0.1, 0.1), (0.3, 0.3), (1.0, 1.0), (3.0, 3.0), (0.05, 0.6)] {
+            let d = Beckmann { alpha_x: ax, alpha_y: ay };
+            for &level in &levels {
+                let got = dispatch(level, TwiceA(&d, &dirs));
+                let mut worst = 0.0f64;
+                for (w, g) in dirs.iter().zip(got) {
+                    let want = d.twice_cos_one_plus_lambda(V3::new(w[0] as f64, w[1] as f64, w[2] as f64));
+                    let err = (g - want).abs() / want;
+                    assert!(err < 1e-6, "{level} alpha ({ax}, {ay}) w {w:?}: 2A {g} against {want}");
+                    worst = worst.max(err);
+                }
+                eprintln!("Beckmann 2A at {level}, alpha ({ax}, {ay}): largest relative error {worst:.2e}");
             }
         }
     }

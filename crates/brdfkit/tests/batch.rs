@@ -9,7 +9,7 @@ use brdfkit::batch::{
 };
 use brdfkit::bsdf::Component;
 use brdfkit::catalog::GALLERY;
-use brdfkit::lanes::Level;
+use brdfkit::lanes::{Kernel, Level, Real, V3, dispatch};
 use brdfkit::material::MaterialDesc;
 use brdfkit::sampling::{Sampler, sample_uniform_sphere};
 use brdfkit::{TransportMode, Vec2, Vec3};
@@ -148,6 +148,56 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
 /// A mix runs block by block and component by component (`batch::mix`); its f and pdf are the
 /// same f32 numbers as the sums, in component order, of each component's own batch values (f
 /// tinted by the weight, the density times the selection probability), at every SIMD level.
+/// `Bsdf::eval_density`, which the renderer's light samples and a mixture's samples use, gives the
+/// numbers of `eval` and `density`, bit for bit, for every material at every level (f64
+/// included) and in both transport modes.
+#[test]
+fn eval_density_equals_eval_and_density_bit_for_bit() {
+    struct Both<'a> {
+        b: &'a Bsdf,
+        name: &'a str,
+        wo: [&'a [f32]; 3],
+        wi: [&'a [f32]; 3],
+    }
+    impl Kernel for Both<'_> {
+        type Output = usize;
+        fn run<T: Real>(self) -> usize {
+            let n = self.wo[0].len() / T::LANES * T::LANES;
+            let load =
+                |s: [&[f32]; 3], k: usize| V3::new(T::load(&s[0][k..]), T::load(&s[1][k..]), T::load(&s[2][k..]));
+            for k in (0..n).step_by(T::LANES) {
+                let (wo, wi) = (load(self.wo, k), load(self.wi, k));
+                for mode in [TransportMode::Radiance, TransportMode::Importance] {
+                    let (f, p) = self.b.eval_density(wo, wi, mode);
+                    let (f0, p0) = (self.b.eval(wo, wi, mode), self.b.density(wo, wi));
+                    for i in 0..T::LANES {
+                        for ch in 0..3 {
+                            let (a, b) = (f.0[ch].lane(i), f0.0[ch].lane(i));
+                            assert_eq!(a.to_bits(), b.to_bits(), "{}: f {a} != {b}, pair {}", self.name, k + i);
+                        }
+                        let (a, b) = (p.lane(i), p0.lane(i));
+                        assert_eq!(a.to_bits(), b.to_bits(), "{}: pdf {a} != {b}, pair {}", self.name, k + i);
+                    }
+                }
+            }
+            n
+        }
+    }
+    let p = pairs(1021);
+    let col = |w: fn(&(Vec3, Vec3)) -> Vec3, j: usize| -> Vec<f32> { p.iter().map(|x| w(x)[j] as f32).collect() };
+    let (ox, oy, oz) = (col(|x| x.0, 0), col(|x| x.0, 1), col(|x| x.0, 2));
+    let (ix, iy, iz) = (col(|x| x.1, 0), col(|x| x.1, 1), col(|x| x.1, 2));
+    let mut levels = simd_levels();
+    levels.push(Level::Scalar);
+    for (name, b) in materials() {
+        for &level in &levels {
+            let k = Both { b: &b, name: &name, wo: [&ox, &oy, &oz], wi: [&ix, &iy, &iz] };
+            let compared = dispatch(level, k);
+            assert!(compared >= 1000, "{name} {level}: {compared} pairs compared");
+        }
+    }
+}
+
 #[test]
 fn mix_batch_equals_the_sum_of_its_components_bit_for_bit() {
     let p = pairs(1021);

@@ -109,6 +109,59 @@ fn density_into<T: Real>(bsdf: &Bsdf, pairs: &Pairs<T>, groups: usize, pdf: &mut
     }
 }
 
+/// Adds each group's f (tinted by the component's weight) to `f`, and its density times the
+/// selection probability `select` to `pdf` where that is positive: `Bsdf::eval_density`'s sums,
+/// with the work the model's `eval_density` shares.
+struct AddEvalDensity<'a, T: Real> {
+    pairs: &'a Pairs<T>,
+    groups: usize,
+    weight: Rgb,
+    select: f64,
+    mode: TransportMode,
+    f: &'a mut [C3<T>],
+    pdf: &'a mut [T],
+}
+
+impl<T: Real> ModelVisitor for AddEvalDensity<'_, T> {
+    type Output = ();
+    #[inline(always)]
+    fn visit<M: Model>(self, m: &M) {
+        let local = m.clone();
+        if self.select <= 0.0 {
+            let w = Weighted { model: &local, weight: self.weight };
+            for g in 0..self.groups {
+                self.f[g] += w.eval::<T>(self.pairs.wo[g], self.pairs.wi[g], self.mode);
+            }
+            return;
+        }
+        for g in 0..self.groups {
+            let (f, p) = local.eval_density::<T>(self.pairs.wo[g], self.pairs.wi[g], self.mode);
+            self.f[g] += f.tint(self.weight);
+            self.pdf[g] += p * T::c(self.select);
+        }
+    }
+}
+
+/// `Bsdf::eval_density` of the first `groups` groups of `pairs`, into `f` and `pdf`.
+#[inline(always)]
+fn eval_density_into<T: Real>(
+    bsdf: &Bsdf,
+    pairs: &Pairs<T>,
+    groups: usize,
+    mode: TransportMode,
+    f: &mut [C3<T>],
+    pdf: &mut [T],
+) {
+    for (a, p) in f[..groups].iter_mut().zip(&mut pdf[..groups]) {
+        *a = C3::zero();
+        *p = T::zero();
+    }
+    for (c, &select) in bsdf.components().iter().zip(bsdf.selection_probabilities()) {
+        let (f, pdf) = (&mut f[..groups], &mut pdf[..groups]);
+        c.bxdf.visit(Enter::<T, _>::new(AddEvalDensity { pairs, groups, weight: c.weight, select, mode, f, pdf }));
+    }
+}
+
 /// The blocks of `n` pairs: (start, length).
 #[inline(always)]
 fn blocks(n: usize) -> impl Iterator<Item = (usize, usize)> {
@@ -269,8 +322,7 @@ pub(super) fn sample<T: Real>(
         for g in 0..n {
             pairs.wi[g] = samples[g].wi;
         }
-        eval_into(bsdf, &pairs, n, mode, &mut f);
-        density_into(bsdf, &pairs, n, &mut pdf);
+        eval_density_into(bsdf, &pairs, n, mode, &mut f, &mut pdf);
         for g in 0..n {
             let mut s = samples[g];
             let smooth = s.valid & !s.specular;

@@ -251,6 +251,13 @@ pub trait Model: Clone {
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T>;
     /// Solid-angle density with which `sample` produces wi given wo (0 for delta lobes).
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T;
+    /// `eval` and `density` of one pair together, the same numbers: for callers that need both
+    /// (a light sample weighted by multiple importance sampling, a mixture's sample), and for
+    /// models whose two share work (a microfacet model's D and masking of wo).
+    #[inline(always)]
+    fn eval_density<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> (C3<T>, T) {
+        (self.eval(wo, wi, mode), self.density(wo, wi))
+    }
     /// Sample wi given wo from canonical samples in [0, 1): `uc` picks a lobe, `u` the
     /// direction.
     fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T>;
@@ -425,6 +432,12 @@ macro_rules! bxdf_enum {
             fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
                 match self {
                     $(Bxdf::$variant(m) => m.density(wo, wi)),*
+                }
+            }
+            #[inline(always)]
+            fn eval_density<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> (C3<T>, T) {
+                match self {
+                    $(Bxdf::$variant(m) => m.eval_density(wo, wi, mode)),*
                 }
             }
             #[inline(always)]

@@ -16,7 +16,9 @@ use crate::catalog::{Description, Kind, ModelInfo, Param, Seeds};
 use crate::fresnel::{FRESNEL, Fresnel, FresnelDesc};
 use crate::lanes::{C3, Mask, Real, Scalar, V3};
 use crate::material::{Color, DescError, err, join};
-use crate::microfacet::{DISTRIBUTION, DistributionDesc, MicrofacetDistribution};
+use crate::microfacet::{
+    DISTRIBUTION, DistributionDesc, MicrofacetDistribution, visible_pdf_reflected, visible_pdf_wh,
+};
 use crate::spectrum::Rgb;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -47,14 +49,22 @@ impl Masking {
                 let k = T::c(2.0) * h.z / wo.dot(h).abs();
                 (k * co).min(k * ci).min(T::one()) / (T::c(4.0) * co * ci)
             }
-            // With 2 A (`twice_cos_one_plus_lambda`): every product below is exactly twice or four
-            // times the one written with A, so the numbers are the same.
-            Masking::Smith => (d.twice_cos_one_plus_lambda(wo) * d.twice_cos_one_plus_lambda(wi)).recip(),
-            Masking::SmithCorrelated => {
-                let s2 = d.twice_cos_one_plus_lambda(wo).mul_add(ci, d.twice_cos_one_plus_lambda(wi) * co)
-                    - T::c(2.0) * co * ci;
-                (T::c(2.0) * s2).recip()
+            Masking::Smith | Masking::SmithCorrelated => {
+                return self.smith_over_4cos(d.twice_cos_one_plus_lambda(wo), d.twice_cos_one_plus_lambda(wi), co, ci);
             }
+        };
+        v.finite_or_zero()
+    }
+
+    /// The Smith forms of `g_over_4cos` from 2 A(wo), 2 A(wi) (`twice_cos_one_plus_lambda`) and
+    /// |cos theta_o|, |cos theta_i|, for a caller that has 2 A(wo) already (the density uses it
+    /// too). Every product is exactly twice or four times the one written with A, so the numbers
+    /// are those of the formulas above.
+    #[inline(always)]
+    pub fn smith_over_4cos<T: Real>(self, a2o: T, a2i: T, co: T, ci: T) -> T {
+        let v = match self {
+            Masking::SmithCorrelated => (T::c(2.0) * (a2o.mul_add(ci, a2i * co) - T::c(2.0) * co * ci)).recip(),
+            _ => (a2o * a2i).recip(),
         };
         v.finite_or_zero()
     }
@@ -85,11 +95,43 @@ pub struct TorranceSparrow<P = f64> {
 }
 
 impl<P: Scalar> TorranceSparrow<P> {
-    /// Cosine-free value for the half vector `h` (not necessarily normalised) whose squared
-    /// cosine with wo is `cos2`, for pairs above the surface.
+    /// D(h), G(wo, wi) / (4 cos theta_o cos theta_i) and 2 A(wo) (`twice_cos_one_plus_lambda`,
+    /// which the visible-normal densities use too) for the half vector `h` (not necessarily
+    /// normalised) of a pair above the surface.
     #[inline(always)]
-    fn eval_h<T: Real>(&self, wo: V3<T>, wi: V3<T>, h: V3<T>, cos2: T) -> C3<T> {
-        let dg = self.distribution.d(h) * self.masking.g_over_4cos(&self.distribution, wo, wi, h);
+    fn terms<T: Real>(&self, wo: V3<T>, wi: V3<T>, h: V3<T>) -> (T, T, T) {
+        let d = &self.distribution;
+        let a2o = d.twice_cos_one_plus_lambda(wo);
+        let g = match self.masking {
+            Masking::VGroove => self.masking.g_over_4cos(d, wo, wi, h),
+            m => m.smith_over_4cos(a2o, d.twice_cos_one_plus_lambda(wi), wo.z.abs(), wi.z.abs()),
+        };
+        (d.d(h), g, a2o)
+    }
+
+    /// f and, if `with_density`, the density (else 0), sharing D(wo + wi) and A(wo) for Beckmann
+    /// and GGX: the numbers of `eval` and `density` apart.
+    #[inline(always)]
+    fn eval_density_with<T: Real>(&self, wo: V3<T>, wi: V3<T>, with_density: bool) -> (C3<T>, T) {
+        let h = wo + wi;
+        let len2 = h.length_squared();
+        let valid = wo.z.gt(T::zero()) & wi.z.gt(T::zero()) & len2.gt(T::zero());
+        // For unit wo and wi, wo.h = 1 + wo.wi = |h|^2 / 2: cos^2(wo, h) = |h|^2 / 4.
+        let cos2 = (len2 * T::c(0.25)).min(T::one());
+        let (d, g, a2o) = self.terms(wo, wi, h);
+        let f = self.value(d * g, cos2).keep(valid);
+        let pdf = match (with_density, self.distribution.has_smith()) {
+            (false, _) => T::zero(),
+            (true, true) => visible_pdf_reflected(wo, h, d, a2o).keep(wi.z.gt(T::zero())),
+            (true, false) => self.density(wo, wi),
+        };
+        (f, pdf)
+    }
+
+    /// R F(cos) D G / (4 cos theta_o cos theta_i) from `dg` = D G / (4 cos theta_o cos theta_i)
+    /// and the squared cosine of wo with the half vector.
+    #[inline(always)]
+    fn value<T: Real>(&self, dg: T, cos2: T) -> C3<T> {
         (self.fresnel.eval_cos2(cos2) * dg).tint(self.reflectance).finite_or_zero()
     }
 }
@@ -101,12 +143,7 @@ impl<P: Scalar> Model for TorranceSparrow<P> {
 
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> C3<T> {
-        let h = wo + wi;
-        let len2 = h.length_squared();
-        let valid = wo.z.gt(T::zero()) & wi.z.gt(T::zero()) & len2.gt(T::zero());
-        // For unit wo and wi, wo.h = 1 + wo.wi = |h|^2 / 2: cos^2(wo, h) = |h|^2 / 4.
-        let cos2 = (len2 * T::c(0.25)).min(T::one());
-        self.eval_h(wo, wi, h, cos2).keep(valid)
+        self.eval_density_with(wo, wi, false).0
     }
 
     #[inline(always)]
@@ -114,12 +151,18 @@ impl<P: Scalar> Model for TorranceSparrow<P> {
         let wh = self.distribution.sample_wh(wo, u);
         let oh = wo.dot(wh);
         let wi = wo.reflect(wh);
-        let pdf = self.distribution.pdf_wh(wo, wh) / (T::c(4.0) * oh);
+        let (d, g, a2o) = self.terms(wo, wi, wh);
+        // The visible-normal density from the same D and A(wo) as f.
+        let pdf_wh = if self.distribution.has_smith() {
+            visible_pdf_wh(wo, wh, d, a2o)
+        } else {
+            self.distribution.pdf_wh(wo, wh)
+        };
         let no = T::Mask::splat(false);
         Sampled {
             wi,
-            f: self.eval_h(wo, wi, wh, (oh * oh).min(T::one())),
-            pdf,
+            f: self.value(d * g, (oh * oh).min(T::one())),
+            pdf: pdf_wh / (T::c(4.0) * oh),
             eta: T::one(),
             valid: wo.z.gt(T::zero()) & oh.gt(T::zero()) & wi.z.gt(T::zero()),
             specular: no,
@@ -131,6 +174,11 @@ impl<P: Scalar> Model for TorranceSparrow<P> {
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
         self.distribution.pdf_reflected(wo, wi).keep(wi.z.gt(T::zero()))
+    }
+
+    #[inline(always)]
+    fn eval_density<T: Real>(&self, wo: V3<T>, wi: V3<T>, _mode: TransportMode) -> (C3<T>, T) {
+        self.eval_density_with(wo, wi, true)
     }
 }
 
