@@ -109,8 +109,8 @@ fn density_into<T: Real>(bsdf: &Bsdf, pairs: &Pairs<T>, groups: usize, pdf: &mut
     }
 }
 
-/// Adds each group's f (tinted by the component's weight) to `f`, and its density times the
-/// selection probability `select` to `pdf` where that is positive: `Bsdf::eval_density`'s sums,
+/// Adds each group's f (tinted by the component's weight) to `f` and its density times the
+/// component's selection probability `select` (positive) to `pdf`: `Bsdf::eval_density`'s sums,
 /// with the work the model's `eval_density` shares.
 struct AddEvalDensity<'a, T: Real> {
     pairs: &'a Pairs<T>,
@@ -127,13 +127,6 @@ impl<T: Real> ModelVisitor for AddEvalDensity<'_, T> {
     #[inline(always)]
     fn visit<M: Model>(self, m: &M) {
         let local = m.clone();
-        if self.select <= 0.0 {
-            let w = Weighted { model: &local, weight: self.weight };
-            for g in 0..self.groups {
-                self.f[g] += w.eval::<T>(self.pairs.wo[g], self.pairs.wi[g], self.mode);
-            }
-            return;
-        }
         for g in 0..self.groups {
             let (f, p) = local.eval_density::<T>(self.pairs.wo[g], self.pairs.wi[g], self.mode);
             self.f[g] += f.tint(self.weight);
@@ -157,8 +150,13 @@ fn eval_density_into<T: Real>(
         *p = T::zero();
     }
     for (c, &select) in bsdf.components().iter().zip(bsdf.selection_probabilities()) {
-        let (f, pdf) = (&mut f[..groups], &mut pdf[..groups]);
-        c.bxdf.visit(Enter::<T, _>::new(AddEvalDensity { pairs, groups, weight: c.weight, select, mode, f, pdf }));
+        let (weight, f, pdf) = (c.weight, &mut f[..groups], &mut pdf[..groups]);
+        if select > 0.0 {
+            c.bxdf.visit(Enter::<T, _>::new(AddEvalDensity { pairs, groups, weight, select, mode, f, pdf }));
+        } else {
+            // Never sampled: its f alone, as `Bsdf::eval_density` takes it.
+            c.bxdf.visit(Enter::<T, _>::new(AddEval { pairs, groups, weight, mode, acc: f }));
+        }
     }
 }
 

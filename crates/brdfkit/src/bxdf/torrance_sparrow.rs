@@ -56,15 +56,15 @@ impl Masking {
         v.finite_or_zero()
     }
 
-    /// The Smith forms of `g_over_4cos` from 2 A(wo), 2 A(wi) (`twice_cos_one_plus_lambda`) and
-    /// |cos theta_o|, |cos theta_i|, for a caller that has 2 A(wo) already (the density uses it
-    /// too). Every product is exactly twice or four times the one written with A, so the numbers
-    /// are those of the formulas above.
+    /// The Smith forms of `g_over_4cos` (`self` is `Smith` or `SmithCorrelated`) from 2 A(wo),
+    /// 2 A(wi) (`twice_cos_one_plus_lambda`) and |cos theta_o|, |cos theta_i|, for a caller that
+    /// has 2 A(wo) already (the density uses it too). Every product is exactly twice or four times
+    /// the one written with A, so the numbers are those of the formulas above.
     #[inline(always)]
     pub fn smith_over_4cos<T: Real>(self, a2o: T, a2i: T, co: T, ci: T) -> T {
         let v = match self {
             Masking::SmithCorrelated => (T::c(2.0) * (a2o.mul_add(ci, a2i * co) - T::c(2.0) * co * ci)).recip(),
-            _ => (a2o * a2i).recip(),
+            Masking::Smith | Masking::VGroove => (a2o * a2i).recip(),
         };
         v.finite_or_zero()
     }
