@@ -19,7 +19,7 @@ use crate::math::ONE_MINUS_EPSILON;
 use crate::spectrum::Rgb;
 
 /// Pairs a block holds: a multiple of every level's lane count, small enough that a block's
-/// directions, sums and samples (about 10 KiB at 8 lanes) stay in the L1 cache.
+/// directions, sums and samples (about 10 KiB at 16 lanes) stay in the L1 cache.
 const BLOCK: usize = 128;
 
 /// The number of groups of lanes in `len` pairs.

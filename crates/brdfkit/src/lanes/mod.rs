@@ -1,9 +1,9 @@
 //! The number types every model is written over, and the run-time choice of SIMD level.
 //!
 //! A model's mathematics is written once, generic over [`Real`]: `f64` (one pair at a time, the
-//! reference precision of validation and `eval`) or f32 SIMD lanes, sixteen (AVX-512), eight
-//! (AVX2 with FMA) or four (SSE2, NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over
-//! Dr.Jit's `Float`. Data-dependent branches are written as masks and selects (`T::select`);
+//! reference precision of validation and `eval`) or f32 SIMD lanes, sixteen (AVX-512; AVX2
+//! with FMA as two registers of eight, [`Pair`]), eight (SSE2, as two registers of four) or four
+//! (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over Dr.Jit's `Float`. Data-dependent branches are written as masks and selects (`T::select`);
 //! branches on a model's parameters stay ordinary `if`s, since every lane shares them.
 //!
 //! The lane types wrap the vector types and safe intrinsic wrappers of the `pulp` crate; the
@@ -19,6 +19,7 @@
 mod dual;
 #[cfg(target_arch = "aarch64")]
 mod neon;
+mod pair;
 mod poly;
 mod scalar;
 mod vec;
@@ -26,6 +27,7 @@ mod vec;
 mod x86;
 
 pub use dual::{DUAL_N, Dual};
+pub use pair::Pair;
 pub use vec::{C3, V3};
 
 use std::fmt::Debug;
@@ -35,6 +37,8 @@ use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAs
 pub trait Mask:
     Copy + Debug + Send + Sync + BitAnd<Output = Self> + BitOr<Output = Self> + BitXor<Output = Self> + Not<Output = Self>
 {
+    /// Number of lanes.
+    const LANES: usize;
     /// The same value in every lane.
     fn splat(b: bool) -> Self;
     /// Whether any lane is set.
@@ -402,9 +406,9 @@ pub trait Lanes: Real {
 pub enum Level {
     /// f64, one pair at a time: the reference.
     Scalar,
-    /// f32 x 4, SSE2 (x86-64).
+    /// f32 x 8, SSE2 (x86-64), as two registers of four (`Pair<F32x4>`).
     Sse2,
-    /// f32 x 8, AVX2 with FMA (x86-64).
+    /// f32 x 16, AVX2 with FMA (x86-64), as two registers of eight (`Pair<F32x8>`).
     Avx2,
     /// f32 x 16, AVX-512 (F, BW, CD, DQ, VL) (x86-64).
     Avx512,
@@ -431,8 +435,9 @@ impl Level {
     pub fn lanes(self) -> usize {
         match self {
             Level::Scalar => 1,
-            Level::Sse2 | Level::Neon => 4,
-            Level::Avx2 => 8,
+            Level::Sse2 => 8,
+            Level::Neon => 4,
+            Level::Avx2 => 16,
             Level::Avx512 => 16,
         }
     }

@@ -72,6 +72,7 @@ impl std::fmt::Debug for M4 {
     }
 }
 impl Mask for M4 {
+    const LANES: usize = 4;
     #[inline(always)]
     fn splat(b: bool) -> M4 {
         M4(N.vdupq_n_u32(if b { u32::MAX } else { 0 }))

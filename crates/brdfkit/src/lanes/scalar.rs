@@ -4,6 +4,7 @@
 use super::{Mask, Real, UInt};
 
 impl Mask for bool {
+    const LANES: usize = 1;
     #[inline(always)]
     fn splat(b: bool) -> bool {
         b

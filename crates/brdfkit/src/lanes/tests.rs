@@ -239,6 +239,16 @@ fn masks_and_selects() {
             let mut buf = vec![0.0f32; T::LANES];
             x.store(&mut buf);
             assert_eq!(T::load(&buf).lane(T::LANES - 1), (T::LANES - 1) as f64);
+            // Every lane of a mask, the second register's lanes of a `Pair` included.
+            assert_eq!(<T::Mask as Mask>::LANES, T::LANES);
+            assert_eq!(<T::U as UInt>::LANES, T::LANES);
+            for k in 0..T::LANES {
+                let one = x.eq(T::c(k as f64));
+                let lanes: Vec<bool> = (0..T::LANES).map(|i| one.lane(i)).collect();
+                assert!(lanes.iter().enumerate().all(|(i, &b)| b == (i == k)), "lane {k} of {}", T::LANES);
+                assert!(one.any() && (T::LANES == 1 || !one.all()));
+                assert_eq!(T::U::iota().lane(k), k as u32);
+            }
         }
     }
     for level in Level::available_levels() {

@@ -1,4 +1,5 @@
-//! f32 lanes on x86-64: sixteen with AVX-512, eight with AVX2 and FMA, four with SSE2, on the
+//! f32 lanes on x86-64: sixteen with AVX-512, eight with AVX2 and FMA, four with SSE2 (the AVX2 and
+//! SSE2 levels run them in pairs, `super::Pair`), on the
 //! vector types and the safe intrinsic wrappers of `pulp` (its feature tokens make each
 //! intrinsic callable without `unsafe` once the feature is known to be present).
 //!
@@ -31,12 +32,12 @@ pub(super) unsafe fn run_avx512<K: Kernel>(k: K) -> K::Output {
 /// The CPU supports AVX2 and FMA (pulp's `V3`).
 #[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2")]
 pub(super) unsafe fn run_avx2<K: Kernel>(k: K) -> K::Output {
-    k.run::<F32x8>()
+    k.run::<super::Pair<F32x8>>()
 }
 
 /// SSE2 is part of every x86-64 CPU.
 pub(super) fn run_sse2<K: Kernel>(k: K) -> K::Output {
-    k.run::<F32x4>()
+    k.run::<super::Pair<F32x4>>()
 }
 
 /// [`Real::enter`] at AVX-512.
@@ -224,6 +225,7 @@ impl Not for M16 {
     }
 }
 impl Mask for M16 {
+    const LANES: usize = 16;
     #[inline(always)]
     fn splat(b: bool) -> M16 {
         M16(if b { 0xffff } else { 0 })
@@ -449,7 +451,7 @@ impl Lanes for F32x16 {
 // AVX2 and SSE2: vector masks
 
 macro_rules! vector_mask {
-    ($m:ident, $v:ty, $and:expr, $or:expr, $xor:expr, $movemask:expr, $ones:expr, $zero:expr, $full:expr) => {
+    ($m:ident, $lanes:expr, $v:ty, $and:expr, $or:expr, $xor:expr, $movemask:expr, $ones:expr, $zero:expr, $full:expr) => {
         #[derive(Clone, Copy)]
         #[repr(transparent)]
         pub struct $m($v);
@@ -487,6 +489,7 @@ macro_rules! vector_mask {
             }
         }
         impl Mask for $m {
+            const LANES: usize = $lanes;
             #[inline(always)]
             fn splat(b: bool) -> $m {
                 $m(if b { $ones() } else { $zero() })
@@ -514,6 +517,7 @@ pub struct F32x8(__m256);
 
 vector_mask!(
     M8,
+    8,
     __m256,
     |a, b| T3.avx._mm256_and_ps(a, b),
     |a, b| T3.avx._mm256_or_ps(a, b),
@@ -789,6 +793,7 @@ pub struct F32x4(__m128);
 
 vector_mask!(
     M4,
+    4,
     __m128,
     |a, b| SSE._mm_and_ps(a, b),
     |a, b| SSE._mm_or_ps(a, b),
