@@ -3,8 +3,9 @@
 //! A model's mathematics is written once, generic over [`Real`]: `f64` (one pair at a time, the
 //! reference precision of validation and `eval`) or f32 SIMD lanes, sixteen (AVX-512; AVX2
 //! with FMA as two registers of eight, [`Pair`]), eight (SSE2, as two registers of four) or four
-//! (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over Dr.Jit's `Float`. Data-dependent branches are written as masks and selects (`T::select`);
-//! branches on a model's parameters stay ordinary `if`s, since every lane shares them.
+//! (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over Dr.Jit's `Float`.
+//! Data-dependent branches are written as masks and selects (`T::select`); branches on a
+//! model's parameters stay ordinary `if`s, since every lane shares them.
 //!
 //! The lane types wrap the vector types and safe intrinsic wrappers of the `pulp` crate; the
 //! level is detected at run time (or forced with `BRDFKIT_SIMD`) and entered through
@@ -15,6 +16,61 @@
 //! Elementary functions (exp, ln, pow, sin, cos, atan2, erfc, erfinv, ...) are `std`/libm in
 //! `f64` and single-precision polynomial approximations over the lanes (`poly`), written once
 //! over [`Lanes`].
+
+/// The elementary functions of an f32 lane type (`impl Real`), from the polynomials of `poly`;
+/// defined before the modules that use it (x86, pair).
+macro_rules! elementary {
+    () => {
+        #[inline(always)]
+        fn exp(self) -> Self {
+            super::poly::exp(self)
+        }
+        #[inline(always)]
+        fn ln(self) -> Self {
+            super::poly::ln(self)
+        }
+        #[inline(always)]
+        fn powf(self, e: Self) -> Self {
+            super::poly::powf(self, e)
+        }
+        #[inline(always)]
+        fn sin_cos(self) -> (Self, Self) {
+            super::poly::sin_cos(self)
+        }
+        #[inline(always)]
+        fn atan2(self, x: Self) -> Self {
+            super::poly::atan2(self, x)
+        }
+        #[inline(always)]
+        fn atan(self) -> Self {
+            super::poly::atan(self)
+        }
+        #[inline(always)]
+        fn acos(self) -> Self {
+            super::poly::acos(self)
+        }
+        #[inline(always)]
+        fn asin(self) -> Self {
+            super::poly::asin(self)
+        }
+        #[inline(always)]
+        fn erf(self) -> Self {
+            super::poly::erf(self)
+        }
+        #[inline(always)]
+        fn erfc(self) -> Self {
+            super::poly::erfc(self)
+        }
+        #[inline(always)]
+        fn gauss_erfc(self) -> (Self, Self) {
+            super::poly::gauss_erfc(self)
+        }
+        #[inline(always)]
+        fn erfinv(self) -> Self {
+            super::poly::erfinv(self)
+        }
+    };
+}
 
 mod dual;
 #[cfg(target_arch = "aarch64")]

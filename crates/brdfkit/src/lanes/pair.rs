@@ -297,54 +297,7 @@ impl<T: Lanes> Real for Pair<T> {
     fn select(m: Self::Mask, a: Self, b: Self) -> Self {
         Pair(T::select(m.0, a.0, b.0), T::select(m.1, a.1, b.1))
     }
-    #[inline(always)]
-    fn exp(self) -> Self {
-        super::poly::exp(self)
-    }
-    #[inline(always)]
-    fn ln(self) -> Self {
-        super::poly::ln(self)
-    }
-    #[inline(always)]
-    fn powf(self, e: Self) -> Self {
-        super::poly::powf(self, e)
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        super::poly::sin_cos(self)
-    }
-    #[inline(always)]
-    fn atan2(self, x: Self) -> Self {
-        super::poly::atan2(self, x)
-    }
-    #[inline(always)]
-    fn atan(self) -> Self {
-        super::poly::atan(self)
-    }
-    #[inline(always)]
-    fn acos(self) -> Self {
-        super::poly::acos(self)
-    }
-    #[inline(always)]
-    fn asin(self) -> Self {
-        super::poly::asin(self)
-    }
-    #[inline(always)]
-    fn erf(self) -> Self {
-        super::poly::erf(self)
-    }
-    #[inline(always)]
-    fn erfc(self) -> Self {
-        super::poly::erfc(self)
-    }
-    #[inline(always)]
-    fn gauss_erfc(self) -> (Self, Self) {
-        super::poly::gauss_erfc(self)
-    }
-    #[inline(always)]
-    fn erfinv(self) -> Self {
-        super::poly::erfinv(self)
-    }
+    elementary!();
     #[inline(always)]
     fn gather(table: &[f32], idx: Self) -> Self {
         Pair(T::gather(table, idx.0), T::gather(table, idx.1))

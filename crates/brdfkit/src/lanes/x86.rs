@@ -130,60 +130,6 @@ macro_rules! binops {
     };
 }
 
-/// The elementary functions of a lane type, from the polynomials of `poly`.
-macro_rules! elementary {
-    () => {
-        #[inline(always)]
-        fn exp(self) -> Self {
-            super::poly::exp(self)
-        }
-        #[inline(always)]
-        fn ln(self) -> Self {
-            super::poly::ln(self)
-        }
-        #[inline(always)]
-        fn powf(self, e: Self) -> Self {
-            super::poly::powf(self, e)
-        }
-        #[inline(always)]
-        fn sin_cos(self) -> (Self, Self) {
-            super::poly::sin_cos(self)
-        }
-        #[inline(always)]
-        fn atan2(self, x: Self) -> Self {
-            super::poly::atan2(self, x)
-        }
-        #[inline(always)]
-        fn atan(self) -> Self {
-            super::poly::atan(self)
-        }
-        #[inline(always)]
-        fn acos(self) -> Self {
-            super::poly::acos(self)
-        }
-        #[inline(always)]
-        fn asin(self) -> Self {
-            super::poly::asin(self)
-        }
-        #[inline(always)]
-        fn erf(self) -> Self {
-            super::poly::erf(self)
-        }
-        #[inline(always)]
-        fn erfc(self) -> Self {
-            super::poly::erfc(self)
-        }
-        #[inline(always)]
-        fn gauss_erfc(self) -> (Self, Self) {
-            super::poly::gauss_erfc(self)
-        }
-        #[inline(always)]
-        fn erfinv(self) -> Self {
-            super::poly::erfinv(self)
-        }
-    };
-}
-
 // ---------------------------------------------------------------------------------------------
 // AVX-512: sixteen lanes, bit masks
 
