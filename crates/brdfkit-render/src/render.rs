@@ -3,8 +3,8 @@
 //! The integrators are written once, generic over the number type of `brdfkit::lanes`: a
 //! packet is `T::LANES` samples of one pixel, traced together (the lanes of a packet hit nearby
 //! points and look up nearby texels). With `T = f64` (one lane) it is the double-precision
-//! reference path (`render_scalar`); with the f32 lanes of a SIMD level (sixteen with AVX-512
-//! or AVX2, eight with SSE2, four with NEON) it is the vectorised path that `render` runs at
+//! reference path (`render_scalar`); with the f32 lanes of a SIMD level (thirty-two with
+//! AVX-512, sixteen with AVX2, eight with SSE2, four with NEON) it is the vectorised path that `render` runs at
 //! `Level::active()`. Every scene takes it: every material through `Bsdf::eval`, `density` and
 //! `sample`, point and directional lights, environments, and the three integrators. Branches
 //! that depend on a lane are masks and selects; a path ends lane by lane, and a packet goes on

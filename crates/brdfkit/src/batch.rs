@@ -8,7 +8,7 @@
 
 use crate::bsdf::{Bsdf, BsdfLike, Weighted};
 use crate::bxdf::{BxdfFlags, Model, ModelVisitor, Sampled, TransportMode};
-use crate::lanes::{C3, Kernel, LaneKernel, Level, Mask, Real, V3, dispatch};
+use crate::lanes::{C3, Kernel, LaneKernel, Level, MAX_LANES, Mask, Real, V3, dispatch};
 use crate::spectrum::Rgb;
 use std::marker::PhantomData;
 
@@ -216,7 +216,7 @@ fn load<T: Real>(s: &[f32], i: usize, len: usize, pad: f32) -> T {
     if len == T::LANES {
         T::load(&s[i..i + len])
     } else {
-        let mut buf = [pad; 16];
+        let mut buf = [pad; MAX_LANES];
         buf[..len].copy_from_slice(&s[i..i + len]);
         T::load(&buf[..T::LANES.max(1)])
     }
@@ -233,7 +233,7 @@ fn store<T: Real>(v: T, s: &mut [f32], i: usize, len: usize) {
     if len == T::LANES {
         v.store(&mut s[i..i + len]);
     } else {
-        let mut buf = [0.0f32; 16];
+        let mut buf = [0.0f32; MAX_LANES];
         v.store(&mut buf[..T::LANES.max(1)]);
         s[i..i + len].copy_from_slice(&buf[..len]);
     }
@@ -276,7 +276,7 @@ impl Directions for Rows<'_> {
             T::load_rows(rows)
         } else {
             // The tail, padded with the normal to whole lanes.
-            let mut t = [0.0f32; 48];
+            let mut t = [0.0f32; 3 * MAX_LANES];
             t.chunks_exact_mut(3).for_each(|r| r[2] = 1.0);
             t[..3 * len].copy_from_slice(rows);
             T::load_rows(&t[..3 * T::LANES.max(1)])
@@ -324,7 +324,7 @@ impl RgbOut for RowsOut<'_> {
             return if self.stream { T::stream_rows(v.0, dst) } else { T::store_rows(v.0, dst) };
         }
         // The tail, through whole lanes on the stack.
-        let mut t = [0.0f32; 48];
+        let mut t = [0.0f32; 3 * MAX_LANES];
         T::store_rows(v.0, &mut t[..3 * T::LANES.max(1)]);
         dst.copy_from_slice(&t[..3 * len]);
     }

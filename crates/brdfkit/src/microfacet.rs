@@ -692,7 +692,7 @@ mod tests {
         let sqrt_pi_2 = 0.5 * PI.sqrt();
         let (mut cots, mut us) = (Vec::new(), Vec::new());
         // The grid, and the corner where Jakob's start is farthest (u near 1, cot 2 to 3): 2,640
-        // values, whole groups of 16 lanes.
+        // values, padded with the first ones to whole groups of the widest level's lanes.
         for cot in [0.0f32, 0.01, 0.1, 0.5, 1.0, 2.0, 2.5, 3.0, 5.0, 30.0] {
             for i in 0..256 {
                 cots.push(cot);
@@ -703,6 +703,9 @@ mod tests {
                 us.push(u);
             }
         }
+        let pad = cots.len().next_multiple_of(crate::lanes::MAX_LANES) - cots.len();
+        cots.extend_from_within(..pad);
+        us.extend_from_within(..pad);
         let levels: Vec<Level> = Level::ALL.iter().copied().filter(|l| l.available() && *l != Level::Scalar).collect();
         for level in levels {
             let xs = dispatch(level, Invert(&cots, &us));

@@ -31,7 +31,7 @@ pub struct RoughDielectric<P = f64> {
 }
 
 /// The generalised half vector of a pair: wm (upper hemisphere), eta_rel (1 for reflection),
-/// len2 = |h|^2 and cos_a = a.wm for h = a + eta b in the pair's canonical order (below; eta is 1
+/// inv_len2 = 1 / |h|^2 and cos_a = a.wm for h = a + eta b in the pair's canonical order (below; eta is 1
 /// for reflection), the reflection lanes, and the lanes that some facet produces.
 ///
 /// Reciprocity by construction: the pair is put in canonical order, a the direction of larger z
@@ -45,7 +45,8 @@ struct Half<T: Real> {
     etap: T,
     a: V3<T>,
     b: V3<T>,
-    len2: T,
+    /// 1 / |h|^2.
+    inv_len2: T,
     cos_a: T,
     reflect: T::Mask,
     valid: T::Mask,
@@ -71,12 +72,13 @@ impl<P: Scalar> RoughDielectric<P> {
         let (a, b) = (V3::select(first, wo, wi), V3::select(first, wi, wo));
         let h = b * T::select(reflect, T::one(), T::lift(self.eta)) + a;
         let len2 = h.length_squared();
-        let wm = h * len2.sqrt().recip();
+        let inv_len = len2.sqrt().recip();
+        let wm = h * inv_len;
         let wm = V3::select(wm.z.lt(T::zero()), -wm, wm);
         // Facets seen from their back side contribute nothing.
         let front = (wm.dot(wi) * ci).ge(T::zero()) & (wm.dot(wo) * co).ge(T::zero());
         let valid = !co.eq(T::zero()) & !ci.eq(T::zero()) & len2.gt(T::zero()) & len2.is_finite() & front;
-        Half { wm, etap, a, b, len2, cos_a: a.dot(wm), reflect, valid }
+        Half { wm, etap, a, b, inv_len2: inv_len * inv_len, cos_a: a.dot(wm), reflect, valid }
     }
 
     fn smooth(&self) -> Dielectric {
@@ -98,7 +100,7 @@ impl<P: Scalar> Model for RoughDielectric<P> {
         if self.eta.value() == 1.0 {
             return C3::zero();
         }
-        let Half { wm, a, b, len2, cos_a, reflect, valid, .. } = self.half_vector(wo, wi);
+        let Half { wm, a, b, inv_len2, cos_a, reflect, valid, .. } = self.half_vector(wo, wi);
         let d = self.distribution.d(wm);
         let (om, im) = (wo.dot(wm), wi.dot(wm));
         // G in canonical order too: the height-correlated sum is not associative in floating point.
@@ -113,7 +115,7 @@ impl<P: Scalar> Model for RoughDielectric<P> {
             TransportMode::Radiance => T::select(outside, T::one(), T::lift(self.eta * self.eta)),
             TransportMode::Importance => T::select(outside, T::lift(self.eta * self.eta), T::one()),
         };
-        let ft = d * ft * g4 * T::c(4.0) * (im * om).abs() / len2 * scale;
+        let ft = d * ft * g4 * T::c(4.0) * (im * om).abs() * inv_len2 * scale;
         C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
     }
 
@@ -134,9 +136,10 @@ impl<P: Scalar> Model for RoughDielectric<P> {
         let front = om.gt(T::zero());
         let n = V3::select(front, wm, -wm);
         let etap = T::select(front, T::lift(self.eta), T::lift(self.eta.recip()));
+        let inv_etap = T::select(front, T::lift(self.eta.recip()), T::lift(self.eta));
         let (wt, ok) = wo.refract(n, etap);
         let it = wt.dot(wm);
-        let pt = pdf_wm * it.abs() / (om / etap + it).sqr() * t;
+        let pt = pdf_wm * it.abs() / om.mul_add(inv_etap, it).sqr() * t;
         let wi = V3::select(reflect, wr, wt);
         let valid = !wo.z.eq(T::zero())
             & !om.eq(T::zero())

@@ -16,9 +16,11 @@ use crate::spectrum::Rgb;
 fn dielectric_cosines<P: Scalar, T: Real>(cos_i: T, eta: P) -> (T, T, T, T::Mask) {
     let cos_i = cos_i.clamp(-T::one(), T::one());
     let inside = cos_i.lt(T::zero());
+    let inv_eta2 = T::select(inside, T::lift(eta * eta), T::lift((eta * eta).recip()));
     let eta = T::select(inside, T::lift(eta.recip()), T::lift(eta));
     let cos_i = cos_i.abs();
-    let sin2_t = (T::one() - cos_i * cos_i) / (eta * eta);
+    // 1 / eta^2 from the parameter: a multiplication where a division was.
+    let sin2_t = (T::one() - cos_i * cos_i) * inv_eta2;
     let tir = sin2_t.ge(T::one());
     let cos_t = (T::one() - sin2_t).safe_sqrt();
     (cos_i, eta, cos_t, tir)
@@ -50,11 +52,13 @@ pub fn ft_dielectric<P: Scalar, T: Real>(cos_i: T, eta: P) -> T {
 pub fn fresnel_dielectric<P: Scalar, T: Real>(cos_i: T, eta: P) -> (T, T) {
     let (cos_i, eta, cos_t, tir) = dielectric_cosines(cos_i, eta);
     let (parl, perp) = (eta * cos_i + cos_t, cos_i + eta * cos_t);
-    let r_parl = (eta * cos_i - cos_t) / parl;
-    let r_perp = (cos_i - eta * cos_t) / perp;
+    // Two divisions, shared by r and t, where four were.
+    let (inv_parl, inv_perp) = (parl.recip(), perp.recip());
+    let r_parl = (eta * cos_i - cos_t) * inv_parl;
+    let r_perp = (cos_i - eta * cos_t) * inv_perp;
     let r = (r_parl * r_parl + r_perp * r_perp) * T::c(0.5);
     let four_xy = T::c(4.0) * eta * cos_i * cos_t;
-    let t = (four_xy / parl.sqr() + four_xy / perp.sqr()) * T::c(0.5);
+    let t = four_xy * (inv_parl * inv_parl + inv_perp * inv_perp) * T::c(0.5);
     (T::select(tir | r.is_nan(), T::one(), r), T::select(tir | t.is_nan(), T::zero(), t))
 }
 

@@ -1,9 +1,9 @@
 //! The number types every model is written over, and the run-time choice of SIMD level.
 //!
 //! A model's mathematics is written once, generic over [`Real`]: `f64` (one pair at a time, the
-//! reference precision of validation and `eval`) or f32 SIMD lanes, sixteen (AVX-512; AVX2
-//! with FMA as two registers of eight, [`Pair`]), eight (SSE2, as two registers of four) or four
-//! (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over Dr.Jit's `Float`.
+//! reference precision of validation and `eval`) or f32 SIMD lanes, thirty-two (AVX-512, as two
+//! registers of sixteen, [`Pair`]), sixteen (AVX2 with FMA, two registers of eight), eight (SSE2,
+//! two registers of four) or four (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over Dr.Jit's `Float`.
 //! Data-dependent branches are written as masks and selects (`T::select`); branches on a
 //! model's parameters stay ordinary `if`s, since every lane shares them.
 //!
@@ -85,6 +85,10 @@ mod x86;
 pub use dual::{DUAL_N, Dual};
 pub use pair::Pair;
 pub use vec::{C3, V3};
+
+/// The most lanes of any level's number type (AVX-512's `Pair<F32x16>`), for buffers that hold
+/// one value of any level on the stack.
+pub const MAX_LANES: usize = 32;
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
@@ -241,7 +245,7 @@ pub trait Real:
     #[inline(always)]
     fn load_rows(s: &[f32]) -> [Self; 3] {
         let n = Self::LANES.max(1);
-        let mut c = [[0.0f32; 16]; 3];
+        let mut c = [[0.0f32; MAX_LANES]; 3];
         for (k, r) in s[..3 * n].chunks_exact(3).enumerate() {
             (c[0][k], c[1][k], c[2][k]) = (r[0], r[1], r[2]);
         }
@@ -251,7 +255,7 @@ pub trait Real:
     #[inline(always)]
     fn store_rows(v: [Self; 3], s: &mut [f32]) {
         let n = Self::LANES.max(1);
-        let mut c = [[0.0f32; 16]; 3];
+        let mut c = [[0.0f32; MAX_LANES]; 3];
         for (j, ch) in c.iter_mut().enumerate() {
             v[j].store(&mut ch[..n]);
         }
@@ -466,7 +470,8 @@ pub enum Level {
     Sse2,
     /// f32 x 16, AVX2 with FMA (x86-64), as two registers of eight (`Pair<F32x8>`).
     Avx2,
-    /// f32 x 16, AVX-512 (F, BW, CD, DQ, VL) (x86-64).
+    /// f32 x 32, AVX-512 (F, BW, CD, DQ, VL) (x86-64), as two registers of sixteen
+    /// (`Pair<F32x16>`).
     Avx512,
     /// f32 x 4, NEON (aarch64).
     Neon,
@@ -494,7 +499,7 @@ impl Level {
             Level::Sse2 => 8,
             Level::Neon => 4,
             Level::Avx2 => 16,
-            Level::Avx512 => 16,
+            Level::Avx512 => 32,
         }
     }
 

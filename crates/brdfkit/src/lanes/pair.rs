@@ -1,5 +1,6 @@
-//! Two lane values used as one of twice the width: `Pair<F32x8>` is sixteen lanes in two AVX2
-//! registers, `Pair<F32x4>` eight lanes in two SSE2 or NEON registers.
+//! Two lane values used as one of twice the width: `Pair<F32x16>` is thirty-two lanes in two
+//! AVX-512 registers, `Pair<F32x8>` sixteen in two AVX2 registers, `Pair<F32x4>` eight in two
+//! SSE2 registers.
 //!
 //! Every operation is done on both halves, one after the other, so the instruction stream
 //! carries two independent dependency chains. A model's evaluation is a long chain of

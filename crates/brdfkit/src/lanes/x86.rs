@@ -1,5 +1,5 @@
-//! f32 lanes on x86-64: sixteen with AVX-512, eight with AVX2 and FMA, four with SSE2 (the AVX2 and
-//! SSE2 levels run them in pairs, `super::Pair`), on the
+//! f32 lanes on x86-64: sixteen with AVX-512, eight with AVX2 and FMA, four with SSE2 (every
+//! level runs them in pairs, `super::Pair`), on the
 //! vector types and the safe intrinsic wrappers of `pulp` (its feature tokens make each
 //! intrinsic callable without `unsafe` once the feature is known to be present).
 //!
@@ -25,7 +25,7 @@ const SSE2: Sse2 = unsafe { Sse2::new_unchecked() };
     enable = "avx512f,avx512bw,avx512cd,avx512dq,avx512vl,avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,sse3,ssse3,sse4.1,sse4.2"
 )]
 pub(super) unsafe fn run_avx512<K: Kernel>(k: K) -> K::Output {
-    k.run::<F32x16>()
+    k.run::<super::Pair<F32x16>>()
 }
 
 /// # Safety

@@ -24,7 +24,7 @@ use super::MeasuredError;
 use super::sampling::HalfVectorSampler;
 use crate::bxdf::{BsdfSample, BxdfFlags, Model, Sampled, TransportMode};
 use crate::geometry::{Vec2, Vec3};
-use crate::lanes::{C3, Mask, Real, V3};
+use crate::lanes::{C3, MAX_LANES, Mask, Real, V3};
 use crate::math::PI;
 use crate::spectrum::Rgb;
 use crate::spectrum::sampled::SpectrumToRgb;
@@ -334,9 +334,6 @@ impl PartialEq for IrregularBxdf {
     }
 }
 
-/// Most lanes of any level.
-const MAX_LANES: usize = 16;
-
 impl IrregularBxdf {
     pub fn new(data: Arc<IrregularSamples>) -> IrregularBxdf {
         IrregularBxdf { data, sampler: Arc::new(OnceLock::new()) }
@@ -374,7 +371,7 @@ impl IrregularBxdf {
     #[inline(always)]
     fn eval_lanes<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> C3<T> {
         let mut v = [[0f32; MAX_LANES]; 3];
-        for i in 0..T::LANES.min(MAX_LANES) {
+        for i in 0..T::LANES {
             let f = self.f_scalar(wo.lane(i), wi.lane(i));
             for (c, slot) in v.iter_mut().enumerate() {
                 slot[i] = f[c] as f32;
