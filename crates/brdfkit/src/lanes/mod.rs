@@ -3,7 +3,8 @@
 //! A model's mathematics is written once, generic over [`Real`]: `f64` (one pair at a time, the
 //! reference precision of validation and `eval`) or f32 SIMD lanes, thirty-two (AVX-512, as two
 //! registers of sixteen, [`Pair`]), sixteen (AVX2 with FMA, two registers of eight), eight (SSE2,
-//! two registers of four) or four (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over Dr.Jit's `Float`.
+//! two registers of four) or four (NEON) pairs at a time, as Mitsuba 3 writes each BSDF once over
+//! Dr.Jit's `Float`.
 //! Data-dependent branches are written as masks and selects (`T::select`); branches on a
 //! model's parameters stay ordinary `if`s, since every lane shares them.
 //!
