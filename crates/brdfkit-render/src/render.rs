@@ -4,11 +4,11 @@
 //! packet is `T::LANES` samples of one pixel, traced together (the lanes of a packet hit nearby
 //! points and look up nearby texels). With `T = f64` (one lane) it is the double-precision
 //! reference path (`render_scalar`); with the f32 lanes of a SIMD level (thirty-two with
-//! AVX-512, sixteen with AVX2, eight with SSE2, four with NEON) it is the vectorised path that `render` runs at
-//! `Level::active()`. Every scene takes it: every material through `Bsdf::eval`, `density` and
-//! `sample`, point and directional lights, environments, and the three integrators. Branches
-//! that depend on a lane are masks and selects; a path ends lane by lane, and a packet goes on
-//! while any of its lanes does.
+//! AVX-512, sixteen with AVX2, eight with SSE2, four with NEON) it is the vectorised path that
+//! `render` runs at `Level::active()`. Every scene takes it: every material through `Bsdf::eval`,
+//! `density` and `sample`, point and directional lights, environments, and the three
+//! integrators. Branches that depend on a lane are masks and selects; a path ends lane by lane,
+//! and a packet goes on while any of its lanes does.
 //!
 //! Every random number is a function of the seed, the pixel, the sample and the dimension
 //! (`samples`), so an image depends only on the scene, the settings, the seed and the SIMD

@@ -30,9 +30,9 @@ pub struct RoughDielectric<P = f64> {
     pub masking: Masking,
 }
 
-/// The generalised half vector of a pair: wm (upper hemisphere), eta_rel (1 for reflection),
-/// inv_len2 = 1 / |h|^2 and cos_a = a.wm for h = a + eta b in the pair's canonical order (below; eta is 1
-/// for reflection), the reflection lanes, and the lanes that some facet produces.
+/// The generalised half vector of a pair: wm (upper hemisphere), 1 / eta_rel (1 for reflection),
+/// inv_len2 = 1 / |h|^2 and cos_a = a.wm for h = a + eta b in the pair's canonical order (below;
+/// eta is 1 for reflection), the reflection lanes, and the lanes that some facet produces.
 ///
 /// Reciprocity by construction: the pair is put in canonical order, a the direction of larger z
 /// (for refraction, the outside one) and b the other, and h = a + eta b is formed once, so f(wo, wi)
@@ -42,7 +42,7 @@ pub struct RoughDielectric<P = f64> {
 /// the critical angle of internal reflection, and at the edge of refraction).
 struct Half<T: Real> {
     wm: V3<T>,
-    etap: T,
+    inv_etap: T,
     a: V3<T>,
     b: V3<T>,
     /// 1 / |h|^2.
@@ -65,7 +65,7 @@ impl<P: Scalar> RoughDielectric<P> {
         let (co, ci) = (wo.z, wi.z);
         let reflect = (co * ci).gt(T::zero());
         let outside = co.gt(T::zero());
-        let etap = T::select(reflect, T::one(), T::select(outside, T::lift(self.eta), T::lift(self.eta.recip())));
+        let inv_etap = T::select(reflect, T::one(), T::select(outside, T::lift(self.eta.recip()), T::lift(self.eta)));
         // Canonical order: a the direction of larger z (outside for refraction), b the other; for
         // refraction h = a + eta b is wo + eta_rel wi scaled by 1 or eta.
         let first = co.ge(ci);
@@ -78,12 +78,22 @@ impl<P: Scalar> RoughDielectric<P> {
         // Facets seen from their back side contribute nothing.
         let front = (wm.dot(wi) * ci).ge(T::zero()) & (wm.dot(wo) * co).ge(T::zero());
         let valid = !co.eq(T::zero()) & !ci.eq(T::zero()) & len2.gt(T::zero()) & len2.is_finite() & front;
-        Half { wm, etap, a, b, inv_len2: inv_len * inv_len, cos_a: a.dot(wm), reflect, valid }
+        Half { wm, inv_etap, a, b, inv_len2: inv_len * inv_len, cos_a: a.dot(wm), reflect, valid }
     }
 
     fn smooth(&self) -> Dielectric {
         Dielectric { eta: self.eta.value() }
     }
+}
+
+/// The densities of the reflected and of the refracted direction (Walter et al. 2007, eqs. 14
+/// and 17, times the probability of each branch): pdf_wm / (4 |wo.wm|) r and
+/// pdf_wm |wi.wm| / (wo.wm / eta_rel + wi.wm)^2 t, from 1 / eta_rel.
+#[inline(always)]
+fn split_densities<T: Real>(pdf_wm: T, om: T, im: T, inv_etap: T, r: T, t: T) -> (T, T) {
+    let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
+    let pt = pdf_wm * im.abs() / om.mul_add(inv_etap, im).sqr() * t;
+    (pr, pt)
 }
 
 impl<P: Scalar> Model for RoughDielectric<P> {
@@ -131,7 +141,6 @@ impl<P: Scalar> Model for RoughDielectric<P> {
         let reflect = uc.lt(r);
         // Reflection about wm.
         let wr = wo.reflect(wm);
-        let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
         // Refraction: the facet normal on wo's side, eta_rel = eta on wi's side / on wo's side.
         let front = om.gt(T::zero());
         let n = V3::select(front, wm, -wm);
@@ -139,7 +148,7 @@ impl<P: Scalar> Model for RoughDielectric<P> {
         let inv_etap = T::select(front, T::lift(self.eta.recip()), T::lift(self.eta));
         let (wt, ok) = wo.refract(n, etap);
         let it = wt.dot(wm);
-        let pt = pdf_wm * it.abs() / om.mul_add(inv_etap, it).sqr() * t;
+        let (pr, pt) = split_densities(pdf_wm, om, it, inv_etap, r, t);
         let wi = V3::select(reflect, wr, wt);
         let valid = !wo.z.eq(T::zero())
             & !om.eq(T::zero())
@@ -161,12 +170,11 @@ impl<P: Scalar> Model for RoughDielectric<P> {
         if self.eta.value() == 1.0 {
             return T::zero();
         }
-        let Half { wm, etap, reflect, valid, .. } = self.half_vector(wo, wi);
+        let Half { wm, inv_etap, reflect, valid, .. } = self.half_vector(wo, wi);
         let (om, im) = (wo.dot(wm), wi.dot(wm));
         let (r, t) = fresnel_dielectric(om, self.eta);
         let pdf_wm = self.distribution.pdf_wh(wo, wm);
-        let pr = pdf_wm / (T::c(4.0) * om.abs()) * r;
-        let pt = pdf_wm * im.abs() / (om / etap + im).sqr() * t;
+        let (pr, pt) = split_densities(pdf_wm, om, im, inv_etap, r, t);
         T::select(reflect, pr, pt).keep(valid).finite_or_zero()
     }
 

@@ -493,15 +493,17 @@ impl Level {
         }
     }
 
-    /// Lanes of the level's number type.
+    /// Lanes of the number type `dispatch` runs the level with (`T::LANES`; 1 where this CPU
+    /// lacks the level, which then runs at the scalar level).
     pub fn lanes(self) -> usize {
-        match self {
-            Level::Scalar => 1,
-            Level::Sse2 => 8,
-            Level::Neon => 4,
-            Level::Avx2 => 16,
-            Level::Avx512 => 32,
+        struct LaneCount;
+        impl Kernel for LaneCount {
+            type Output = usize;
+            fn run<T: Real>(self) -> usize {
+                T::LANES
+            }
         }
+        dispatch(self, LaneCount)
     }
 
     /// Whether this CPU can run the level.
