@@ -142,7 +142,16 @@ pub fn remove_temporaries() -> usize {
     let mut reg = registry();
     let mut removed = 0;
     for p in reg.drain(..) {
-        let gone = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+        let gone = if p.is_dir() {
+            // Renamed first: threads still writing into the folder by its path then fail to
+            // create files in it, instead of adding one after `remove_dir_all` listed it (which
+            // left the folder behind).
+            let doomed = p.with_extension("removing");
+            let p = if std::fs::rename(&p, &doomed).is_ok() { doomed } else { p };
+            std::fs::remove_dir_all(&p)
+        } else {
+            std::fs::remove_file(&p)
+        };
         removed += gone.is_ok() as usize;
     }
     removed
