@@ -5,7 +5,10 @@
 # the median of REPS repetitions on N pairs in memory, and the median of the rounds' ratios is
 # printed as one table (markdown), all in one run.
 #   tools/bench_vs_mitsuba.sh [ROUNDS] [N] [MATERIAL...]
-# Needs `pip install mitsuba numpy` and Debian's libllvm19. BRDFKIT_SIMD applies to brdfkit.
+# Needs `pip install mitsuba numpy` and Debian's libllvm19. BRDFKIT_SIMD applies to brdfkit;
+# MITSUBA_LLVM_TARGET=CPU:WIDTH to Mitsuba's kernels (tools/mitsuba/bench.py --llvm-target:
+# haswell:8 compiles them for AVX2 and FMA, for a comparison with BRDFKIT_SIMD=avx2 on a CPU
+# that has AVX-512).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rounds="${1:-3}"
@@ -16,7 +19,9 @@ B="${CARGO_TARGET_DIR:-target}/release/brdfkit"
 J=tools/mitsuba/bench_materials.json
 if [ "$#" -gt 0 ]; then names="$*"; else names=$(python3 -c "import json; print(' '.join(m['name'] for m in json.load(open('$J'))['materials']))"); fi
 simd=$("$B" bench '{"type":"lambertian","reflectance":0.5}' --n 64 --reps 1 | sed -n 's/^simd: //p')
-echo "brdfkit SIMD level: $simd; $n pairs; $rounds rounds of 5 repetitions each; $(nproc) cores"
+target=(); [ -n "${MITSUBA_LLVM_TARGET:-}" ] && target=(--llvm-target "$MITSUBA_LLVM_TARGET")
+mtarget=$(python3 tools/mitsuba/bench.py --n 1024 --reps 1 "${target[@]}" | sed -n 's/^mitsuba_llvm_target: //p')
+echo "brdfkit SIMD level: $simd; Mitsuba's LLVM target: $mtarget; $n pairs; $rounds rounds of 5 repetitions each; $(nproc) cores"
 echo
 echo "| material | op | Mitsuba 3 (evals/s) | brdfkit (evals/s) | ratio (median of rounds) |"
 echo "| --- | --- | --- | --- | --- |"
@@ -27,7 +32,7 @@ for name in $names; do
         case $op in f) what=eval ;; pdf) what=pdf ;; sample) what=sample ;; esac
         mits=(); ours=(); ratios=()
         for r in $(seq "$rounds"); do
-            m=$(python3 tools/mitsuba/bench.py --material "$name" --what "$what" --n "$n" --reps 5 | sed -n 's/^mitsuba_evals_per_second_median: \([0-9.e+]*\).*/\1/p')
+            m=$(python3 tools/mitsuba/bench.py --material "$name" --what "$what" --n "$n" --reps 5 "${target[@]}" | sed -n 's/^mitsuba_evals_per_second_median: \([0-9.e+]*\).*/\1/p')
             o=$("$B" bench "$M" --op "$op" --n "$n" --reps 5 | sed -n 's/^evals_per_second: //p')
             mits+=("$m"); ours+=("$o")
             ratios+=("$(python3 -c "print($o/$m)")")

@@ -34,10 +34,16 @@ How to run
                                    [--variant llvm_ad_rgb] [--threads T]
 
 If DRJIT_LIBLLVM_PATH is not set and the Debian libLLVM-19 exists, the script
-uses it.  By default drjit uses one thread per core.
+uses it.  By default drjit uses one thread per core, and its LLVM backend
+compiles for the CPU it runs on (AVX-512 where there is AVX-512);
+``--llvm-target haswell:8`` compiles for AVX2 and FMA in 8 lanes instead
+(drjit-core's ``jit_llvm_set_target``, called before any kernel is built), for
+a comparison at AVX2 on a CPU that has more.  The target in use is printed as
+``mitsuba_llvm_target``.
 """
 
 import argparse
+import ctypes
 import math
 import os
 import statistics
@@ -65,6 +71,20 @@ def uniform_upper_hemisphere(rng, n):
             for a in (sin_t * np.cos(phi), sin_t * np.sin(phi), cos_t)]
 
 
+def llvm_core():
+    """drjit-core's shared library, with the prototypes of its LLVM target functions (C++
+    symbols, so reached by their mangled names)."""
+    import drjit
+    lib = ctypes.CDLL(os.path.join(os.path.dirname(drjit.__file__), "libdrjit-core.so"))
+    set_target = lib._Z19jit_llvm_set_targetPKcS0_j
+    set_target.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint32]
+    set_target.restype = None
+    for name in ("_Z19jit_llvm_target_cpuv", "_Z24jit_llvm_target_featuresv"):
+        getattr(lib, name).restype = ctypes.c_char_p
+    lib._Z21jit_llvm_vector_widthv.restype = ctypes.c_uint32
+    return lib
+
+
 def main():
     ap = argparse.ArgumentParser(description="Mitsuba 3 BSDF throughput")
     ap.add_argument("--n", type=int, default=10_000_000, help="direction pairs")
@@ -75,12 +95,27 @@ def main():
                     help="a name of tools/mitsuba/bench_materials.json (default: the GGX gold conductor)")
     ap.add_argument("--threads", type=int, default=0,
                     help="drjit worker threads (0 = drjit default, one per core)")
+    ap.add_argument("--llvm-target", default=None, metavar="CPU:WIDTH",
+                    help="compile the LLVM kernels for this LLVM CPU name and vector width "
+                         "(haswell:8: AVX2 and FMA) instead of the host's")
     args = ap.parse_args()
 
     mi.set_variant(args.variant)
     import drjit as dr
     if args.threads > 0:
         dr.set_thread_count(args.threads)
+    if args.variant.startswith("llvm"):
+        core = llvm_core()
+        if args.llvm_target:
+            cpu, _, width = args.llvm_target.partition(":")
+            if not cpu or not width.isdigit() or int(width) & (int(width) - 1):
+                raise SystemExit(f"error: --llvm-target wants CPU:WIDTH with a power of two, got {args.llvm_target!r}")
+            core._Z19jit_llvm_set_targetPKcS0_j(cpu.encode(), None, int(width))
+        target = (core._Z19jit_llvm_target_cpuv() or b"?").decode()
+        features = (core._Z24jit_llvm_target_featuresv() or b"").decode()
+        width = core._Z21jit_llvm_vector_widthv()
+        print(f"mitsuba_llvm_target: {target}, vector width {width}, "
+              f"avx512f {'on' if '+avx512f' in features else 'off'}")
 
     if args.material is None:
         spec = {

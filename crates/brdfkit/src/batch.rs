@@ -356,7 +356,7 @@ fn run_loop<T: Real, L: Loop>(bsdf: &Bsdf, l: L) -> L::Output {
             // parameters, and what the model derives from them, in registers across the loop
             // instead of reloading and recomputing them for every group of lanes.
             let local = m.clone();
-            self.l.run::<T, _>(&Weighted { model: &local, weight: self.weight })
+            self.l.run::<T, _>(&Weighted::new(&local, self.weight))
         }
     }
     match bsdf.components() {

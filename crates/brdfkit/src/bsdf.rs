@@ -24,8 +24,17 @@ pub struct Component {
 /// single-component BSDF as this (through `Bxdf::visit`), so that the loop is compiled for one
 /// model with its parameters hoisted, and `Bsdf::sample` samples such a BSDF with it.
 pub(crate) struct Weighted<'a, M> {
-    pub model: &'a M,
-    pub weight: Rgb,
+    model: &'a M,
+    weight: Rgb,
+    /// Whether the weight is 1 in every channel (a BSDF of one component, as most are): f is
+    /// then the model's as it is, and a sample needs no second check.
+    unit: bool,
+}
+
+impl<'a, M> Weighted<'a, M> {
+    pub(crate) fn new(model: &'a M, weight: Rgb) -> Weighted<'a, M> {
+        Weighted { model, weight, unit: weight.0 == [1.0; 3] }
+    }
 }
 
 /// What the batch loops evaluate: a whole BSDF, or one [`Weighted`] model.
@@ -38,7 +47,9 @@ pub(crate) trait BsdfLike {
 impl<M: Model> BsdfLike for Weighted<'_, M> {
     #[inline(always)]
     fn eval<T: Real>(&self, wo: V3<T>, wi: V3<T>, mode: TransportMode) -> C3<T> {
-        self.model.eval(wo, wi, mode).tint(self.weight)
+        // A branch on the parameters, the same for every lane and every group of a loop.
+        let f = self.model.eval(wo, wi, mode);
+        if self.unit { f } else { f.tint(self.weight) }
     }
     #[inline(always)]
     fn density<T: Real>(&self, wo: V3<T>, wi: V3<T>) -> T {
@@ -48,6 +59,10 @@ impl<M: Model> BsdfLike for Weighted<'_, M> {
     #[inline(always)]
     fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
         let mut s = self.model.sample(wo, uc, u, mode);
+        if self.unit {
+            // Every model's sample is checked (`Sampled::checked`) already.
+            return s;
+        }
         s.f = s.f.tint(self.weight);
         s.checked()
     }
@@ -182,7 +197,7 @@ impl Bsdf {
     #[inline(always)]
     pub fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T> {
         if let [c] = self.components.as_slice() {
-            return Weighted { model: &c.bxdf, weight: c.weight }.sample(wo, uc, u, mode);
+            return Weighted::new(&c.bxdf, c.weight).sample(wo, uc, u, mode);
         }
         let mut out = Sampled::none();
         let mut lo = 0.0;

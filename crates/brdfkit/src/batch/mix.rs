@@ -58,7 +58,7 @@ impl<T: Real> ModelVisitor for AddEval<'_, T> {
     fn visit<M: Model>(self, m: &M) {
         // A copy on this stack frame, which the stores to `acc` cannot alias (see `run_loop`).
         let local = m.clone();
-        let w = Weighted { model: &local, weight: self.weight };
+        let w = Weighted::new(&local, self.weight);
         for g in 0..self.groups {
             self.acc[g] += w.eval::<T>(self.pairs.wo[g], self.pairs.wi[g], self.mode);
         }

@@ -83,7 +83,8 @@ impl<P: Scalar> Model for Lafortune<P> {
                         == (l.cx[c - 1], l.cy[c - 1], l.cz[c - 1], l.exponent[c - 1]);
                 if !same {
                     let base = x * T::lift(l.cx[c]) + y * T::lift(l.cy[c]) + z * T::lift(l.cz[c]);
-                    p = base.max(T::zero()).powf(T::lift(l.exponent[c])).keep(base.gt(T::zero()));
+                    // The lanes of a base that is not positive are masked out; NaN, too.
+                    p = base.powf_pos(T::lift(l.exponent[c])).keep(base.gt(T::zero()));
                 }
                 v.0[c] += p;
             }

@@ -259,7 +259,8 @@ pub trait Model: Clone {
         (self.eval(wo, wi, mode), self.density(wo, wi))
     }
     /// Sample wi given wo from canonical samples in [0, 1): `uc` picks a lobe, `u` the
-    /// direction.
+    /// direction. The result is `Sampled::checked` (a BSDF of one component returns it as it
+    /// is).
     fn sample<T: Real>(&self, wo: V3<T>, uc: T, u: [T; 2], mode: TransportMode) -> Sampled<T>;
     /// Hemispherical-directional reflectance rho(wo) = ∫ f(wo, wi) |cos theta_i| dwi over every
     /// direction the model scatters to (Monte Carlo unless the model has a closed form).

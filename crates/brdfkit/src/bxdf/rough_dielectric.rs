@@ -73,8 +73,9 @@ impl<P: Scalar> RoughDielectric<P> {
         let h = b * T::select(reflect, T::one(), T::lift(self.eta)) + a;
         let len2 = h.length_squared();
         let inv_len = len2.sqrt().recip();
-        let wm = h * inv_len;
-        let wm = V3::select(wm.z.lt(T::zero()), -wm, wm);
+        // wm in the upper hemisphere: h scaled by +-1/|h| (one select where flipping wm took
+        // three).
+        let wm = h * T::select(h.z.lt(T::zero()), -inv_len, inv_len);
         // Facets seen from their back side contribute nothing.
         let front = (wm.dot(wi) * ci).ge(T::zero()) & (wm.dot(wo) * co).ge(T::zero());
         let valid = !co.eq(T::zero()) & !ci.eq(T::zero()) & len2.gt(T::zero()) & len2.is_finite() & front;
@@ -117,15 +118,18 @@ impl<P: Scalar> Model for RoughDielectric<P> {
         let g4 = self.g_over_4cos(a, b);
         let outside = wo.z.gt(T::zero());
         let (fr, ft) = fresnel_dielectric(cos_a, self.eta);
-        let fr_value = d * g4 * fr;
+        let dg4 = d * g4;
+        let fr_value = dg4 * fr;
         // (1 - F) D G |wi.wm wo.wm| / (|cos_i cos_o| (wi.wm + wo.wm / eta_rel)^2), where
         // (wi.wm + wo.wm / eta_rel)^2 = len2 / eta^2 with wo outside and len2 with wo inside, and
-        // radiance carries 1 / eta_rel^2: the two orders differ by eta^2 alone.
-        let scale = match mode {
-            TransportMode::Radiance => T::select(outside, T::one(), T::lift(self.eta * self.eta)),
-            TransportMode::Importance => T::select(outside, T::lift(self.eta * self.eta), T::one()),
+        // radiance carries 1 / eta_rel^2: the two orders differ by eta^2 alone. `scale4` is 4
+        // times that factor (4 from G / (4 |cos_i cos_o|)).
+        let (one, eta2) = (T::c(4.0), T::lift(P::c(4.0) * self.eta * self.eta));
+        let scale4 = match mode {
+            TransportMode::Radiance => T::select(outside, one, eta2),
+            TransportMode::Importance => T::select(outside, eta2, one),
         };
-        let ft = d * ft * g4 * T::c(4.0) * (im * om).abs() * inv_len2 * scale;
+        let ft = dg4 * ft * ((im * om).abs() * inv_len2 * scale4);
         C3::splat(T::select(reflect, fr_value, ft).keep(valid).finite_or_zero())
     }
 

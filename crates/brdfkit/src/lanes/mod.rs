@@ -35,6 +35,10 @@ macro_rules! elementary {
             super::poly::powf(self, e)
         }
         #[inline(always)]
+        fn powf_pos(self, e: Self) -> Self {
+            super::poly::powf_pos(self, e)
+        }
+        #[inline(always)]
         fn sin_cos(self) -> (Self, Self) {
             super::poly::sin_cos(self)
         }
@@ -211,6 +215,13 @@ pub trait Real:
     fn ln(self) -> Self;
     /// `self^e` for `self >= 0` (0^0 = 1).
     fn powf(self, e: Self) -> Self;
+    /// `self^e` for a positive, finite `self` and a finite `e`: `powf` without the cases at 0,
+    /// infinity and NaN, for a caller that masks those lanes itself (a lobe's
+    /// `base.powf(n).keep(base > 0)`); other lanes hold unspecified finite or NaN values.
+    #[inline(always)]
+    fn powf_pos(self, e: Self) -> Self {
+        self.powf(e)
+    }
     fn sin_cos(self) -> (Self, Self);
     fn atan2(self, x: Self) -> Self;
     fn atan(self) -> Self;

@@ -285,6 +285,10 @@ impl Real for F32x4 {
         super::poly::powf(self, e)
     }
     #[inline(always)]
+    fn powf_pos(self, e: F32x4) -> F32x4 {
+        super::poly::powf_pos(self, e)
+    }
+    #[inline(always)]
     fn sin_cos(self) -> (F32x4, F32x4) {
         super::poly::sin_cos(self)
     }

@@ -52,6 +52,16 @@ pub fn exp<T: Lanes>(x: T) -> T {
 /// ln x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), ln(1 + f) by Cephes' polynomial in f = m - 1.
 #[inline(always)]
 pub fn ln<T: Lanes>(x: T) -> T {
+    let v = ln_positive(x);
+    let v = T::select(x.eq(T::zero()), T::c(f64::NEG_INFINITY), v);
+    let v = T::select(x.eq(T::c(f64::INFINITY)), x, v);
+    T::select(x.lt(T::zero()) | x.is_nan(), T::c(f64::NAN), v)
+}
+
+/// `ln` of a positive, finite x (subnormal ones included), without the cases at 0, infinity
+/// and NaN.
+#[inline(always)]
+fn ln_positive<T: Lanes>(x: T) -> T {
     const SQRT2: f64 = std::f64::consts::SQRT_2;
     // Subnormal inputs are scaled into the normal range first.
     let tiny = x.lt(T::c(f32::MIN_POSITIVE as f64));
@@ -79,10 +89,7 @@ pub fn ln<T: Lanes>(x: T) -> T {
     let y = p * f * z;
     let y = e.mul_add(T::c(-2.121_944_4e-4), y);
     let y = z.mul_add(T::c(-0.5), y);
-    let v = e.mul_add(T::c(0.693_359_375), f + y);
-    let v = T::select(x.eq(T::zero()), T::c(f64::NEG_INFINITY), v);
-    let v = T::select(x.eq(T::c(f64::INFINITY)), x, v);
-    T::select(x.lt(T::zero()) | x.is_nan(), T::c(f64::NAN), v)
+    e.mul_add(T::c(0.693_359_375), f + y)
 }
 
 /// x^e for x >= 0: exp(e ln x), with 0^e = 0 for e > 0 and x^0 = 1.
@@ -91,6 +98,14 @@ pub fn powf<T: Lanes>(x: T, e: T) -> T {
     let v = exp(e * ln(x));
     let v = T::select(x.eq(T::zero()), T::zero(), v);
     T::select(e.eq(T::zero()), T::one(), v)
+}
+
+/// x^e for a positive, finite x and a finite e: exp(e ln x) without the selects for x = 0,
+/// infinity and NaN and for e = 0 (e ln x is finite, so exp gives 1 at e = 0), a fifth fewer
+/// operations than `powf`.
+#[inline(always)]
+pub fn powf_pos<T: Lanes>(x: T, e: T) -> T {
+    exp(e * ln_positive(x))
 }
 
 /// (sin x, cos x): x = q pi/2 + r with |r| <= pi/4 (pi/2 in three parts), polynomials of r,

@@ -9,6 +9,7 @@ enum Op {
     Exp,
     Ln,
     Pow,
+    PowPos,
     Sin,
     Cos,
     Atan2,
@@ -24,10 +25,11 @@ enum Op {
     Gather,
 }
 
-const OPS: [Op; 16] = [
+const OPS: [Op; 17] = [
     Op::Exp,
     Op::Ln,
     Op::Pow,
+    Op::PowPos,
     Op::Sin,
     Op::Cos,
     Op::Atan2,
@@ -63,6 +65,7 @@ impl Kernel for Eval<'_> {
                 Op::Exp => x.exp(),
                 Op::Ln => x.ln(),
                 Op::Pow => x.powf(y),
+                Op::PowPos => x.powf_pos(y),
                 Op::Sin => x.sin_cos().0,
                 Op::Cos => x.sin_cos().1,
                 Op::Atan2 => x.atan2(y),
@@ -117,6 +120,15 @@ fn cases(op: Op) -> (Vec<f64>, Vec<f64>, f64, f64) {
             let ys: Vec<f64> = (0..20000).map(|_| 200.0 * s.next_1d()).collect();
             (xs, ys, 1.5e-7, 1e-30)
         }
+        // Positive bases over the range a Lafortune lobe's reaches (up to 3e3, and subnormal
+        // ones), exponents to 1e3, with results from 0 to the overflow to infinity.
+        Op::PowPos => {
+            let mut xs: Vec<f64> = (0..20000).map(|i| 10f64.powf(-40.0 + 43.5 * i as f64 / 19999.0)).collect();
+            let mut ys: Vec<f64> = (0..20000).map(|_| 3.0 * s.next_1d()).collect();
+            xs.extend((0..20000).map(|_| 1.2 * s.next_1d() + 1e-6));
+            ys.extend((0..20000).map(|_| 1e3 * s.next_1d()));
+            (xs, ys, 1.5e-7, 1e-30)
+        }
         Op::Sin | Op::Cos => (lin(-20.0, 20.0, 40001), vec![0.0; 40001], 0.0, 4e-7),
         Op::Atan2 => {
             let xs: Vec<f64> = (0..20000).map(|_| 4.0 * s.next_1d() - 2.0).collect();
@@ -146,7 +158,7 @@ fn reference(op: Op, x: f64, y: f64, table: &[f32]) -> f64 {
     match op {
         Op::Exp => x.exp(),
         Op::Ln => x.ln(),
-        Op::Pow => x.powf(y),
+        Op::Pow | Op::PowPos => x.powf(y),
         Op::Sin => x.sin(),
         Op::Cos => x.cos(),
         Op::Atan2 => x.atan2(y),
@@ -202,7 +214,7 @@ fn every_level_agrees_with_f64() {
                     // pow's error grows with |e ln x|, the rounding of the exponent it takes.
                     // erfc's with x^2, the rounding of the exponent of exp(-x^2).
                     let rel = match op {
-                        Op::Pow => rel * (1.0 + (yr[k] * xr[k].ln()).abs()),
+                        Op::Pow | Op::PowPos => rel * (1.0 + (yr[k] * xr[k].ln()).abs()),
                         Op::Erfc | Op::Gauss => rel * (1.0 + (xr[k] * xr[k]).min(100.0)),
                         _ => rel,
                     };
