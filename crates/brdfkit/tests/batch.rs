@@ -9,7 +9,7 @@ use brdfkit::batch::{
 };
 use brdfkit::bsdf::Component;
 use brdfkit::catalog::GALLERY;
-use brdfkit::lanes::{Kernel, Level, Real, V3, dispatch};
+use brdfkit::lanes::{Kernel, LaneKernel, Level, Real, V3, dispatch};
 use brdfkit::material::MaterialDesc;
 use brdfkit::sampling::{Sampler, sample_uniform_sphere};
 use brdfkit::{TransportMode, Vec2, Vec3};
@@ -151,6 +151,36 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
 /// `Bsdf::eval_density`, which the renderer's light samples and a mixture's samples use, gives the
 /// numbers of `eval` and `density`, bit for bit, for every material at every level (f64
 /// included) and in both transport modes.
+/// Every group's f and density as f64 lane values, from `Bsdf::eval_density` (`TOGETHER`) or
+/// from `Bsdf::eval` and `Bsdf::density`. Each way is a function of its own at the level
+/// (`Real::enter`): inlining both ways, both modes and the comparison into one kernel made a
+/// function of megabytes a level, which took most of this file's build time.
+struct Values<'a, const TOGETHER: bool> {
+    b: &'a Bsdf,
+    wo: [&'a [f32]; 3],
+    wi: [&'a [f32]; 3],
+    mode: TransportMode,
+}
+
+impl<T: Real, const TOGETHER: bool> LaneKernel<T> for Values<'_, TOGETHER> {
+    type Output = Vec<[f64; 4]>;
+    fn run(self) -> Vec<[f64; 4]> {
+        let n = self.wo[0].len() / T::LANES * T::LANES;
+        let load = |s: [&[f32]; 3], k: usize| V3::new(T::load(&s[0][k..]), T::load(&s[1][k..]), T::load(&s[2][k..]));
+        let mut out = Vec::with_capacity(n);
+        for k in (0..n).step_by(T::LANES) {
+            let (wo, wi) = (load(self.wo, k), load(self.wi, k));
+            let (f, p) = if TOGETHER {
+                self.b.eval_density(wo, wi, self.mode)
+            } else {
+                (self.b.eval(wo, wi, self.mode), self.b.density(wo, wi))
+            };
+            out.extend((0..T::LANES).map(|i| [f.0[0].lane(i), f.0[1].lane(i), f.0[2].lane(i), p.lane(i)]));
+        }
+        out
+    }
+}
+
 #[test]
 fn eval_density_equals_eval_and_density_bit_for_bit() {
     struct Both<'a> {
@@ -162,25 +192,21 @@ fn eval_density_equals_eval_and_density_bit_for_bit() {
     impl Kernel for Both<'_> {
         type Output = usize;
         fn run<T: Real>(self) -> usize {
-            let n = self.wo[0].len() / T::LANES * T::LANES;
-            let load =
-                |s: [&[f32]; 3], k: usize| V3::new(T::load(&s[0][k..]), T::load(&s[1][k..]), T::load(&s[2][k..]));
-            for k in (0..n).step_by(T::LANES) {
-                let (wo, wi) = (load(self.wo, k), load(self.wi, k));
-                for mode in [TransportMode::Radiance, TransportMode::Importance] {
-                    let (f, p) = self.b.eval_density(wo, wi, mode);
-                    let (f0, p0) = (self.b.eval(wo, wi, mode), self.b.density(wo, wi));
-                    for i in 0..T::LANES {
-                        for ch in 0..3 {
-                            let (a, b) = (f.0[ch].lane(i), f0.0[ch].lane(i));
-                            assert_eq!(a.to_bits(), b.to_bits(), "{}: f {a} != {b}, pair {}", self.name, k + i);
-                        }
-                        let (a, b) = (p.lane(i), p0.lane(i));
-                        assert_eq!(a.to_bits(), b.to_bits(), "{}: pdf {a} != {b}, pair {}", self.name, k + i);
+            let mut compared = usize::MAX;
+            for mode in [TransportMode::Radiance, TransportMode::Importance] {
+                let (b, wo, wi) = (self.b, self.wo, self.wi);
+                let together = T::enter(Values::<true> { b, wo, wi, mode });
+                let apart = T::enter(Values::<false> { b, wo, wi, mode });
+                assert_eq!(together.len(), apart.len());
+                for (k, (x, y)) in together.iter().zip(&apart).enumerate() {
+                    for (j, what) in ["f red", "f green", "f blue", "pdf"].iter().enumerate() {
+                        let (a, b) = (x[j], y[j]);
+                        assert_eq!(a.to_bits(), b.to_bits(), "{} {mode:?}: {what} {a} != {b}, pair {k}", self.name);
                     }
                 }
+                compared = compared.min(together.len());
             }
-            n
+            compared
         }
     }
     let p = pairs(1021);
