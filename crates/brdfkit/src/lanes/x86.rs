@@ -213,6 +213,72 @@ impl F32x16 {
         // SAFETY: same size, every bit pattern valid.
         unsafe { std::mem::transmute(self.0) }
     }
+    /// A permute index vector.
+    #[inline(always)]
+    fn index(i: &[i32; 16]) -> __m512i {
+        // SAFETY: 16 readable integers (a constant, which the compiler keeps in a register or
+        // its constant pool).
+        unsafe { T4.avx512f._mm512_loadu_epi32(i.as_ptr()) }
+    }
+    /// Three values as rows r0 g0 b0 r1 ... b15 in three registers, each by two two-source
+    /// permutes (`ROWS_JOIN`).
+    #[inline(always)]
+    fn interleave(v: [F32x16; 3]) -> [__m512; 3] {
+        // Written out: through `array::map` the permutes stayed calls (a closure is a function
+        // of its own, compiled without the level's features, and `map` was not inlined).
+        let [a, b, c] = [v[0].0, v[1].0, v[2].0];
+        [
+            F32x16::permute_3(a, b, c, &ROWS_JOIN[0]),
+            F32x16::permute_3(a, b, c, &ROWS_JOIN[1]),
+            F32x16::permute_3(a, b, c, &ROWS_JOIN[2]),
+        ]
+    }
+    /// `c` merged into the permute of `a` and `b`: the two permutes of `ROWS_SPLIT` and
+    /// `ROWS_JOIN`.
+    #[inline(always)]
+    fn permute_3(a: __m512, b: __m512, c: __m512, idx: &[[i32; 16]; 2]) -> __m512 {
+        let t = T4.avx512f._mm512_permutex2var_ps(a, F32x16::index(&idx[0]), b);
+        T4.avx512f._mm512_permutex2var_ps(t, F32x16::index(&idx[1]), c)
+    }
+}
+
+/// The permute indices that split 16 rows of three, held in three registers r0 r1 r2 (floats
+/// 0-15, 16-31, 32-47), into the x, y and z lanes: for component `j`, the first permute takes
+/// the floats 3k + j below 32 from r0 and r1, the second keeps them and takes the rest from r2.
+const ROWS_SPLIT: [[[i32; 16]; 2]; 3] = [rows_split(0), rows_split(1), rows_split(2)];
+
+const fn rows_split(j: usize) -> [[i32; 16]; 2] {
+    let (mut first, mut second) = ([0; 16], [0; 16]);
+    let mut k = 0;
+    while k < 16 {
+        let g = 3 * k + j;
+        if g < 32 {
+            first[k] = g as i32;
+            second[k] = k as i32;
+        } else {
+            second[k] = (16 + g - 32) as i32;
+        }
+        k += 1;
+    }
+    [first, second]
+}
+
+/// The inverse: output register `q` holds floats 16q..16q + 16 of the rows; float g is
+/// component g % 3 of row g / 3. The first permute takes the x and y values from their two
+/// registers, the second keeps them and takes the z values.
+const ROWS_JOIN: [[[i32; 16]; 2]; 3] = [rows_join(0), rows_join(1), rows_join(2)];
+
+const fn rows_join(q: usize) -> [[i32; 16]; 2] {
+    let (mut first, mut second) = ([0; 16], [0; 16]);
+    let mut i = 0;
+    while i < 16 {
+        let g = 16 * q + i;
+        let (row, c) = ((g / 3) as i32, g % 3);
+        first[i] = if c == 1 { 16 + row } else { row };
+        second[i] = if c == 2 { 16 + row } else { i as i32 };
+        i += 1;
+    }
+    [first, second]
 }
 
 binops!(
@@ -260,17 +326,47 @@ impl Real for F32x16 {
         unsafe { T4.avx512f._mm512_storeu_ps(s.as_mut_ptr(), self.0) }
     }
     #[inline(always)]
+    fn load_rows(s: &[f32]) -> [F32x16; 3] {
+        let s = &s[..48];
+        let [r0, r1, r2] = [F32x16::load(s).0, F32x16::load(&s[16..]).0, F32x16::load(&s[32..]).0];
+        [
+            F32x16(F32x16::permute_3(r0, r1, r2, &ROWS_SPLIT[0])),
+            F32x16(F32x16::permute_3(r0, r1, r2, &ROWS_SPLIT[1])),
+            F32x16(F32x16::permute_3(r0, r1, r2, &ROWS_SPLIT[2])),
+        ]
+    }
+    #[inline(always)]
+    fn store_rows(v: [F32x16; 3], s: &mut [f32]) {
+        let s = &mut s[..48];
+        for (k, o) in F32x16::interleave(v).into_iter().enumerate() {
+            F32x16(o).store(&mut s[16 * k..16 * k + 16]);
+        }
+    }
+    #[inline(always)]
     fn stream_rows(v: [F32x16; 3], s: &mut [f32]) {
         let s = &mut s[..48];
-        if (s.as_ptr() as usize) % 16 != 0 {
-            return F32x16::store_rows(v, s);
-        }
-        let mut t = [0.0f32; 48];
-        F32x16::store_rows(v, &mut t);
-        for (d, q) in s.chunks_exact_mut(4).zip(t.chunks_exact(4)) {
-            // SAFETY: 4 floats at a 16-byte aligned address (the start is aligned and each
-            // chunk is 16 bytes), and 4 readable ones.
-            unsafe { SSE._mm_stream_ps(d.as_mut_ptr(), SSE._mm_loadu_ps(q.as_ptr())) };
+        let p = s.as_mut_ptr();
+        let o = F32x16::interleave(v);
+        if (p as usize) % 64 == 0 {
+            for (k, o) in o.into_iter().enumerate() {
+                // SAFETY: 16 writable floats at a 64-byte aligned address.
+                unsafe { T4.avx512f._mm512_stream_ps(p.add(16 * k), o) };
+            }
+        } else if (p as usize) % 16 == 0 {
+            for (k, o) in o.into_iter().enumerate() {
+                let quarters = [
+                    T4.avx512f._mm512_extractf32x4_ps::<0>(o),
+                    T4.avx512f._mm512_extractf32x4_ps::<1>(o),
+                    T4.avx512f._mm512_extractf32x4_ps::<2>(o),
+                    T4.avx512f._mm512_extractf32x4_ps::<3>(o),
+                ];
+                for (h, q) in quarters.into_iter().enumerate() {
+                    // SAFETY: 4 writable floats at a 16-byte aligned address.
+                    unsafe { SSE._mm_stream_ps(p.add(16 * k + 4 * h), q) };
+                }
+            }
+        } else {
+            F32x16::store_rows(v, s)
         }
     }
     #[inline(always)]
