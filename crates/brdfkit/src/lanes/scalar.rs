@@ -119,16 +119,6 @@ impl Real for f64 {
     fn store(self, s: &mut [f32]) {
         s[0] = self as f32;
     }
-    // One row is three numbers: the default's buffers of `MAX_LANES` rows on the stack (zeroed
-    // for every row) took most of a light model's row loop.
-    #[inline(always)]
-    fn load_rows(s: &[f32]) -> [f64; 3] {
-        [s[0] as f64, s[1] as f64, s[2] as f64]
-    }
-    #[inline(always)]
-    fn store_rows(v: [f64; 3], s: &mut [f32]) {
-        (s[0], s[1], s[2]) = (v[0] as f32, v[1] as f32, v[2] as f32);
-    }
     #[inline(always)]
     fn mul_add(self, a: f64, b: f64) -> f64 {
         // Separate rounding: without FMA hardware f64::mul_add is a slow library call, and the
