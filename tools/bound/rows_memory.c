@@ -127,5 +127,6 @@ int main(int argc, char **argv) {
     printf("threads %d, pairs %zu\n", omp_get_max_threads(), n);
     printf("ceiling rows / z-in-3-out (Lambertian): %.2f\n", rate[0] / rate[2]);
     printf("ceiling rows / 3-out (f = 0): %.2f\n", rate[0] / rate[3]);
-    return (int)(sink * 0);
+    (void)sink;
+    return 0;
 }
