@@ -3,6 +3,7 @@
 material, in the same run (a benchmark, not a test).
 
     python tools/bench_python.py [--n 10000000] [--reps 7] [--rounds 5] [--material JSON] [--bin target/release/brdfkit]
+        [--bound /tmp/rows_memory]
 
 Both sides: pairs uniform on the upper hemisphere, float32, all cores, median of `reps` timed
 passes after one warm-up. The two sides alternate for `rounds` rounds (the machine's speed
@@ -12,7 +13,10 @@ structure-of-arrays buffers included); `brdfkit bench` times `f_batch` on arrays
 structure-of-arrays form. Each round also times `brdfkit bench --layout rows`, the same row entry
 points that `m.eval` calls on rows already in memory: the ratio of `m.eval` to it is what Python
 adds, and the ratio of it to the first is what the (N, 3) layout costs (reading x and y, and the
-checks of each row, where a model's f needs only z, or no direction at all).
+checks of each row, where a model's f needs only z, or no direction at all). With `--bound`, each
+round also runs the memory bound of `tools/bound/rows_memory.c` right after the benchmark: its
+rows-in-rows-out rate (two (N, 3) arrays read, one written, nothing computed) over the round's
+benchmark rate is the most that `m.eval` / bench could be in that round.
 """
 
 import argparse
@@ -44,6 +48,8 @@ def main():
     ap.add_argument("--material", default=json.dumps(GGX))
     ap.add_argument("--bin", default=str(Path(__file__).resolve().parents[1] / "target" / "release" / "brdfkit"))
     ap.add_argument("--op", default="f", choices=["f", "pdf"])
+    ap.add_argument("--bound", metavar="EXE", help="also run tools/bound/rows_memory.c's program (built at EXE) "
+                    "each round: the ceiling of m.eval / bench is its rows-in-rows-out rate over the round's bench")
     a = ap.parse_args()
 
     def bench(layout="soa"):
@@ -71,10 +77,16 @@ def main():
     name = "eval" if a.op == "f" else "pdf"
     print(f"material: {a.material}")
     print(f"op: {a.op}   pairs: {a.n}   repetitions: {a.reps}   rounds: {a.rounds}")
-    rows = []
+    rows, ceilings = [], []
     for r in range(a.rounds):
         fields = bench()
         rust = float(fields["evals_per_second"])
+        if a.bound:
+            # The bytes alone, right after this round's bench: no row path can run faster.
+            out = subprocess.run([a.bound, str(a.n), str(a.reps)], capture_output=True, text=True, check=True).stdout
+            bound = float(next(l for l in out.splitlines() if l.startswith("rows-in-rows-out")).split()[1])
+            ceilings.append(bound / rust)
+            print(f"round {r + 1}: bench {rust:.4e}   rows-in-rows-out bound {bound:.4e}   ceiling {bound / rust:.3f}")
         rows_rate = float(bench("rows")["evals_per_second"])
         # A new output array each call (what `f = m.eval(wo, wi)` does), and a preallocated one
         # (`out=`), as `brdfkit bench` reuses its output buffers.
@@ -91,6 +103,9 @@ def main():
     print(f"median ratio m.{name}(wo, wi, out=buf) / bench: {med([q / b for b, _, q, _ in rows]):.3f}")
     print(f"median ratio bench --layout rows / bench: {med([w / b for b, _, _, w in rows]):.3f}")
     print(f"median ratio m.{name}(wo, wi) / bench --layout rows: {med([p / w for _, p, _, w in rows]):.3f}")
+    if ceilings:
+        print(f"median ceiling (rows-in-rows-out bound / bench): {med(ceilings):.3f}; each round: "
+              + " ".join(f"{c:.2f}" for c in ceilings))
     print(f"checksum {float(np.sum(f, dtype=np.float64)):.6e}")
 
 

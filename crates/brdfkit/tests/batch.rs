@@ -86,7 +86,9 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
     let soa = |r: &[f32], j: usize| -> Vec<f32> { r.chunks(3).map(|c| c[j]).collect() };
     let (ox, oy, oz) = (soa(&wo, 0), soa(&wo, 1), soa(&wo, 2));
     let (ix, iy, iz) = (soa(&wi, 0), soa(&wi, 1), soa(&wi, 2));
-    let levels = simd_levels();
+    // The scalar level too (its row loop reads each row as three numbers).
+    let mut levels = simd_levels();
+    levels.push(Level::Scalar);
     for (name, b) in materials() {
         for &level in &levels {
             let (mut r, mut g, mut bb) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
@@ -101,6 +103,17 @@ fn rows_equal_the_structure_of_arrays_path_and_are_normalised_and_checked() {
             for k in 0..n {
                 assert_eq!(&out[3 * k..3 * k + 3], &[r[k], g[k], bb[k]], "{name} {level} f row {k}");
                 assert_eq!(pdf_rows[k].to_bits(), pdf[k].to_bits(), "{name} {level} pdf row {k}");
+            }
+            // One row off unit length (normalised alone): every other row exactly as before.
+            let mut w = wi.clone();
+            w[3 * (n / 2)..3 * (n / 2) + 3].iter_mut().for_each(|v| *v *= 2.0);
+            let mut one_off = vec![0f32; 3 * n];
+            assert!(f_rows_at(&b, level, &wo, &w, TransportMode::Radiance, &mut one_off));
+            let mut pdf_off = vec![0f32; n];
+            assert!(pdf_rows_at(&b, level, &wo, &w, &mut pdf_off));
+            for k in (0..n).filter(|&k| k != n / 2) {
+                assert_eq!(&one_off[3 * k..3 * k + 3], &out[3 * k..3 * k + 3], "{name} {level} f row {k}, one row off");
+                assert_eq!(pdf_off[k].to_bits(), pdf_rows[k].to_bits(), "{name} {level} pdf row {k}, one row off");
             }
             // Streamed stores give the same rows, at every alignment of a float within 32 bytes
             // (aligned ones stream, others take plain stores).
